@@ -1,0 +1,162 @@
+"""The tick loop: read sensors, tick the controller, set the servos, step the physics between ticks."""
+from __future__ import annotations
+
+import collections
+import sys
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from . import model as model_mod
+from . import terrain as terrain_mod
+from .controller import UNIT_RAD, ControllerError
+from .model import NLEGS, ModelError, RobotSpec
+from .sensors import Noise, Sensors
+
+SETTLE_S = 0.3   # physics alone with the servos at zero, before the first tick
+
+
+@dataclass
+class Scenario:
+    terrain: str = "flat"
+    terrain_params: dict = field(default_factory=dict)
+    seed: int = 0
+    noise: float = 0.0
+    latency_ms: float = 0.0          # sensor readings reach the controller this late (serial line)
+    commands: tuple = (100, 0, 0)    # cmd_speed, cmd_turn, cmd_gait
+    heat: tuple = ()                 # heat sources (x, y, z, strength) for the pyro sensors
+    model_path: str | None = None    # a hand-written MJCF instead of the generated one
+
+
+@dataclass
+class Trace:
+    """What one episode recorded, one row a tick; ground truth is for metrics only."""
+    tick_hz: int
+    t: np.ndarray
+    pos: np.ndarray         # body position, m
+    quat: np.ndarray        # body orientation
+    feet: np.ndarray        # foot contact, ticks x 6
+    belly: np.ndarray       # belly contact
+    alpha: np.ndarray       # commands, 0.1 degree
+    beta: np.ndarray
+    force_beta: np.ndarray  # the controller's force_beta reading (if it reads it)
+    terrain: object = None
+    scenario: object = None
+    wall_s: float = 0.0
+    frames: list = field(default_factory=list)
+
+
+class Episode:
+    """One robot in one world under one controller."""
+
+    def __init__(self, controller, scenario: Scenario = Scenario(), spec: RobotSpec | None = None):
+        self.ctrl, self.sc = controller, scenario
+        self.spec = spec or RobotSpec()
+        self.terrain, built = terrain_mod.make(scenario.terrain, scenario.seed, self.spec, heat=scenario.heat,
+                                               **scenario.terrain_params)
+        if scenario.model_path:
+            self.m = model_mod.load_file(scenario.model_path)
+        else:
+            self.m = model_mod.load(built)
+        self.d = mujoco.MjData(self.m)
+        hz = int(controller.tick_hz)
+        dt = self.m.opt.timestep
+        self.nstep = max(1, int(round(1.0 / (hz * dt))))
+        if abs(self.nstep * dt * hz - 1.0) > 1e-6:
+            raise ControllerError(f"{controller.name}: tick rate {hz} Hz is not a whole number of "
+                                  f"{dt * 1000:g} ms physics steps")
+        self.tick_dt = self.nstep * dt
+        self.sensors = Sensors(self.m, self.spec, self.terrain.heat_sources, Noise.scaled(scenario.noise),
+                               scenario.seed, self.tick_dt, scenario.commands)
+        self.delay = int(round(scenario.latency_ms / 1000.0 / self.tick_dt))
+        self.ia, self.ib = self.sensors.act_alpha, self.sensors.act_beta
+        self.lo_a, self.hi_a = self.spec.alpha_range
+        self.lo_b, self.hi_b = self.spec.beta_range
+        self.vmax = self.spec.servo_speed
+        self._settle()
+        controller.reset()
+
+    def _settle(self) -> None:
+        self.d.ctrl[:] = 0.0
+        mujoco.mj_step(self.m, self.d, nstep=int(SETTLE_S / self.m.opt.timestep))
+        self.sensors.settle(self.d)
+        self.d.time = 0.0
+
+    def servo(self, alpha, beta) -> None:
+        """Commands (0.1 degree) to servo setpoint speeds: the setpoint reaches the command by the
+        next tick, no faster than the servo's speed (MuJoCo's position actuators have no limit)."""
+        d, k = self.d, 1.0 / self.tick_dt
+        ta = np.clip(np.asarray(alpha, dtype=float) * UNIT_RAD, self.lo_a, self.hi_a)
+        tb = np.clip(np.asarray(beta, dtype=float) * UNIT_RAD, self.lo_b, self.hi_b)
+        d.ctrl[self.ia] = np.clip((ta - d.act[self.ia]) * k, -self.vmax, self.vmax)
+        d.ctrl[self.ib] = np.clip((tb - d.act[self.ib]) * k, -self.vmax, self.vmax)
+
+    def run(self, duration: float, progress: bool = False, video=None) -> Trace:
+        n = int(round(duration / self.tick_dt))
+        m, d, ctrl, sens = self.m, self.d, self.ctrl, self.sensors
+        names = ctrl.sensor_names
+        pos = np.zeros((n, 3)); quat = np.zeros((n, 4)); feet = np.zeros((n, NLEGS), bool)
+        belly = np.zeros(n, bool); A = np.zeros((n, NLEGS), np.int16); B = np.zeros((n, NLEGS), np.int16)
+        fb = np.zeros((n, NLEGS), np.int16)
+        queue = collections.deque()
+        bar = Progress(n, enabled=progress and duration >= 3.0)
+        frames = []
+        t0 = time.perf_counter()
+        nstep = self.nstep
+        for i in range(n):
+            r = sens.read(d, names)
+            if self.delay:
+                # the controller sees the reading of `delay` ticks ago (the first one until then)
+                queue.append(r)
+                r = queue[0]
+                if len(queue) > self.delay:
+                    queue.popleft()
+            a, b = ctrl.tick(r)
+            A[i], B[i] = a, b
+            if "force_beta" in r:
+                fb[i] = r["force_beta"]
+            self.servo(a, b)
+            mujoco.mj_step(m, d, nstep=nstep)
+            tr = sens.truth(d)
+            pos[i], quat[i], feet[i], belly[i] = tr["pos"], tr["quat"], tr["feet"], tr["belly"]
+            if video is not None:
+                video.maybe_capture(m, d)
+            bar.update(i + 1)
+        bar.close()
+        return Trace(ctrl.tick_hz, (np.arange(n) + 1) * self.tick_dt, pos, quat, feet, belly, A, B, fb,
+                     terrain=self.terrain, scenario=self.sc, wall_s=time.perf_counter() - t0, frames=frames)
+
+
+class Progress:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, total: int, enabled: bool = True, width: int = 30):
+        self.total, self.enabled, self.width = total, enabled, width
+        self.last = -1
+        self.t0 = time.perf_counter()
+
+    def update(self, k: int) -> None:
+        if not self.enabled:
+            return
+        pct = k * 100 // max(1, self.total)
+        if pct == self.last:
+            return
+        self.last = pct
+        fill = self.width * k // max(1, self.total)
+        el = time.perf_counter() - self.t0
+        sys.stderr.write(f"\r  [{'#' * fill}{'.' * (self.width - fill)}] {pct:3d}%  {el:5.1f}s")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_episode(controller, scenario: Scenario, duration: float, **kw) -> Trace:
+    return Episode(controller, scenario).run(duration, **kw)
+
+
+__all__ = ["Episode", "Scenario", "Trace", "run_episode", "ModelError", "ControllerError"]
