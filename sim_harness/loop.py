@@ -13,7 +13,7 @@ from . import model as model_mod
 from . import terrain as terrain_mod
 from .controller import UNIT_RAD, ControllerError
 from .model import NLEGS, ModelError, RobotSpec
-from .sensors import Noise, Sensors
+from .sensors import BELLY_FORCE, FOOT_FORCE, Noise, Sensors
 
 SETTLE_S = 0.3   # physics alone with the servos at zero, before the first tick
 
@@ -46,6 +46,7 @@ class Trace:
     scenario: object = None
     wall_s: float = 0.0
     frames: list = field(default_factory=list)
+    ctrl: np.ndarray | None = None     # MjData.ctrl each tick, to replay the physics alone
 
 
 class Episode:
@@ -61,6 +62,9 @@ class Episode:
         else:
             self.m = model_mod.load(built)
         self.d = mujoco.MjData(self.m)
+        # views into MjData, made once: each attribute access builds a new numpy view
+        self.v_act, self.v_ctrl = self.d.act, self.d.ctrl
+        self.v_xpos, self.v_xquat, self.v_sensordata = self.d.xpos, self.d.xquat, self.d.sensordata
         hz = int(controller.tick_hz)
         dt = self.m.opt.timestep
         self.nstep = max(1, int(round(1.0 / (hz * dt))))
@@ -72,9 +76,15 @@ class Episode:
                                scenario.seed, self.tick_dt, scenario.commands)
         self.delay = int(round(scenario.latency_ms / 1000.0 / self.tick_dt))
         self.ia, self.ib = self.sensors.act_alpha, self.sensors.act_beta
-        self.lo_a, self.hi_a = self.spec.alpha_range
-        self.lo_b, self.hi_b = self.spec.beta_range
+        # one vector of 12 servos: alpha 0..5 then beta 0..5
+        self.servo_ids = np.concatenate([self.ia, self.ib])
+        self.servo_act = self.m.actuator_actadr[self.servo_ids]
+        lo_a, hi_a = self.spec.alpha_range
+        lo_b, hi_b = self.spec.beta_range
+        self.lo = np.array([lo_a] * NLEGS + [lo_b] * NLEGS)
+        self.hi = np.array([hi_a] * NLEGS + [hi_b] * NLEGS)
         self.vmax = self.spec.servo_speed
+        self.cmd = np.zeros(2 * NLEGS)
         self._settle()
         controller.reset()
 
@@ -87,18 +97,27 @@ class Episode:
     def servo(self, alpha, beta) -> None:
         """Commands (0.1 degree) to servo setpoint speeds: the setpoint reaches the command by the
         next tick, no faster than the servo's speed (MuJoCo's position actuators have no limit)."""
-        d, k = self.d, 1.0 / self.tick_dt
-        ta = np.clip(np.asarray(alpha, dtype=float) * UNIT_RAD, self.lo_a, self.hi_a)
-        tb = np.clip(np.asarray(beta, dtype=float) * UNIT_RAD, self.lo_b, self.hi_b)
-        d.ctrl[self.ia] = np.clip((ta - d.act[self.ia]) * k, -self.vmax, self.vmax)
-        d.ctrl[self.ib] = np.clip((tb - d.act[self.ib]) * k, -self.vmax, self.vmax)
+        t, k = self.cmd, 1.0 / self.tick_dt
+        t[:NLEGS] = alpha
+        t[NLEGS:] = beta
+        # setpoint speed = (command - setpoint) / tick, in rad/s; no clamp to the joint range here:
+        # the setpoint (the actuator's activation) is limited to it in the model
+        t *= UNIT_RAD * k
+        t -= self.v_act[self.servo_act] * k
+        np.maximum(t, -self.vmax, out=t)
+        np.minimum(t, self.vmax, out=t)
+        self.v_ctrl[self.servo_ids] = t
 
     def run(self, duration: float, progress: bool = False, video=None) -> Trace:
         n = int(round(duration / self.tick_dt))
         m, d, ctrl, sens = self.m, self.d, self.ctrl, self.sensors
         names = ctrl.sensor_names
-        pos = np.zeros((n, 3)); quat = np.zeros((n, 4)); feet = np.zeros((n, NLEGS), bool)
-        belly = np.zeros(n, bool); A = np.zeros((n, NLEGS), np.int16); B = np.zeros((n, NLEGS), np.int16)
+        # ground truth: the whole sensordata row each tick (one copy), unpacked after the loop
+        sd = self.v_sensordata
+        SD = np.zeros((n, len(sd)))
+        ctrl_v = self.v_ctrl
+        CT = np.zeros((n, len(ctrl_v)))
+        A = np.zeros((n, NLEGS), np.int16); B = np.zeros((n, NLEGS), np.int16)
         fb = np.zeros((n, NLEGS), np.int16)
         queue = collections.deque()
         bar = Progress(n, enabled=progress and duration >= 3.0)
@@ -119,38 +138,43 @@ class Episode:
                 fb[i] = r["force_beta"]
             self.servo(a, b)
             mujoco.mj_step(m, d, nstep=nstep)
-            tr = sens.truth(d)
-            pos[i], quat[i], feet[i], belly[i] = tr["pos"], tr["quat"], tr["feet"], tr["belly"]
+            SD[i] = sd
+            CT[i] = ctrl_v
             if video is not None:
                 video.maybe_capture(m, d)
             bar.update(i + 1)
         bar.close()
+        wall = time.perf_counter() - t0
+        ap, aq = sens.adr_pos, sens.adr_quat
+        pos, quat = SD[:, ap:ap + 3], SD[:, aq:aq + 4]
+        feet, belly = SD[:, sens.adr_feet] > FOOT_FORCE, SD[:, sens.adr_belly] > BELLY_FORCE
         return Trace(ctrl.tick_hz, (np.arange(n) + 1) * self.tick_dt, pos, quat, feet, belly, A, B, fb,
-                     terrain=self.terrain, scenario=self.sc, wall_s=time.perf_counter() - t0, frames=frames)
+                     terrain=self.terrain, scenario=self.sc, wall_s=wall, frames=frames, ctrl=CT)
 
 
 class Progress:
-    """A one-line progress bar on stderr."""
+    """A one-line progress bar on stderr, redrawn at most ten times a second, on a terminal only."""
 
     def __init__(self, total: int, enabled: bool = True, width: int = 30):
-        self.total, self.enabled, self.width = total, enabled, width
-        self.last = -1
-        self.t0 = time.perf_counter()
+        self.total, self.width = total, width
+        self.enabled = enabled and sys.stderr.isatty()
+        self.t0 = self.last = time.perf_counter()
+        self.drawn = False
 
     def update(self, k: int) -> None:
         if not self.enabled:
             return
-        pct = k * 100 // max(1, self.total)
-        if pct == self.last:
+        now = time.perf_counter()
+        if now - self.last < 0.1 and k < self.total:
             return
-        self.last = pct
+        self.last, self.drawn = now, True
         fill = self.width * k // max(1, self.total)
-        el = time.perf_counter() - self.t0
-        sys.stderr.write(f"\r  [{'#' * fill}{'.' * (self.width - fill)}] {pct:3d}%  {el:5.1f}s")
+        pct = k * 100 // max(1, self.total)
+        sys.stderr.write(f"\r  [{'#' * fill}{'.' * (self.width - fill)}] {pct:3d}%  {now - self.t0:5.1f}s")
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        if self.enabled and self.drawn:
             sys.stderr.write("\n")
             sys.stderr.flush()
 

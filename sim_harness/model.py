@@ -175,7 +175,8 @@ def robot_xml(spec: RobotSpec, spawn=(0.0, 0.0, 0.10), pitch: float = 0.0) -> st
                 f'ctrllimited="true" ctrlrange="{_v(-spec.servo_speed, spec.servo_speed)}" '
                 f'forcelimited="true" forcerange="{_v(-spec.servo_torque, spec.servo_torque)}"/>')
     sens = [f'<touch name="belly" site="belly"/>', '<accelerometer name="imu_acc" site="imu"/>',
-            '<framequat name="torso_quat" objtype="body" objname="torso"/>']
+            '<framequat name="torso_quat" objtype="body" objname="torso"/>',
+            '<framepos name="torso_pos" objtype="body" objname="torso"/>']
     sens += [f'<rangefinder name="ir{k}" site="ir{k}"/>' for k in range(4)]
     sens += [f'<touch name="whisker{k}" site="whisker{k}"/>' for k in range(2)]
     sens += [f'<touch name="foot{i}" site="foot{i}"/>' for i in range(NLEGS)]
@@ -242,7 +243,7 @@ def load_file(path: str) -> mujoco.MjModel:
 REQUIRED = {
     mujoco.mjtObj.mjOBJ_BODY: ["torso"] + [f"leg{i}" for i in range(NLEGS)],
     mujoco.mjtObj.mjOBJ_ACTUATOR: [f"{j}{i}" for j in ("alpha", "beta") for i in range(NLEGS)],
-    mujoco.mjtObj.mjOBJ_SENSOR: ["belly", "imu_acc", "torso_quat"] + [f"ir{k}" for k in range(4)]
+    mujoco.mjtObj.mjOBJ_SENSOR: ["belly", "imu_acc", "torso_quat", "torso_pos"] + [f"ir{k}" for k in range(4)]
     + [f"whisker{k}" for k in range(2)] + [f"foot{i}" for i in range(NLEGS)],
     mujoco.mjtObj.mjOBJ_SITE: [f"pyro{k}" for k in range(5)],
     mujoco.mjtObj.mjOBJ_JOINT: [f"whisker{k}_{a}" for k in range(2) for a in ("pitch", "yaw")],

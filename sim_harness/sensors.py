@@ -30,6 +30,7 @@ from .model import NLEGS, ModelError, RobotSpec
 WHISKER_BEND = 0.12     # rad from the rest pose
 WHISKER_FORCE = 0.02    # N
 BELLY_FORCE = 0.5       # N
+FOOT_FORCE = 0.05       # N, ground truth: a foot in contact
 IR_NEAR = 0.05          # m
 INCLINE_TAU = 0.15      # s
 PYRO_D0 = 0.5           # m
@@ -93,6 +94,8 @@ class Sensors:
         self.adr_feet = _sensor_adr(m, [f"foot{i}" for i in range(NLEGS)])
         self.adr_belly = int(_sensor_adr(m, ["belly"])[0])
         self.adr_acc = int(_sensor_adr(m, ["imu_acc"])[0])
+        self.adr_pos = int(_sensor_adr(m, ["torso_pos"])[0])
+        self.adr_quat = int(_sensor_adr(m, ["torso_quat"])[0])
         wj = _ids(m, mujoco.mjtObj.mjOBJ_JOINT, [f"whisker{k}_{a}" for k in range(2) for a in ("pitch", "yaw")])
         self.qadr_whisker = m.jnt_qposadr[wj].reshape(2, 2)
         self.whisker_rest = np.zeros((2, 2))
@@ -102,6 +105,13 @@ class Sensors:
         self.torso = int(_ids(m, mujoco.mjtObj.mjOBJ_BODY, ["torso"])[0])
         self.incline_state = None
         self.ir_range = spec.ir_range
+        self._d = None
+
+    def _views(self, d):
+        if d is not self._d:
+            self._d = d
+            self._force, self._sd, self._qpos = d.actuator_force, d.sensordata, d.qpos
+        return self._force, self._sd, self._qpos
 
     def settle(self, d: mujoco.MjData) -> None:
         """Take the whiskers' present bend as their rest (gravity sags them a little)."""
@@ -109,20 +119,21 @@ class Sensors:
 
     # Each reader returns the robot's value for one sensor, before noise.
     def _force_beta(self, d):
-        return -1000.0 * d.actuator_force[self.act_beta]
+        return -1000.0 * self._views(d)[0][self.act_beta]
 
     def _force_alpha(self, d):
-        return 1000.0 * d.actuator_force[self.act_alpha]
+        return 1000.0 * self._views(d)[0][self.act_alpha]
 
     def _whisker(self, d):
-        bend = np.hypot(*(d.qpos[self.qadr_whisker] - self.whisker_rest).T)
-        return (bend > WHISKER_BEND) | (d.sensordata[self.adr_whisker] > WHISKER_FORCE)
+        _f, sd, qpos = self._views(d)
+        bend = np.hypot(*(qpos[self.qadr_whisker] - self.whisker_rest).T)
+        return (bend > WHISKER_BEND) | (sd[self.adr_whisker] > WHISKER_FORCE)
 
     def _belly(self, d):
-        return d.sensordata[self.adr_belly] > BELLY_FORCE
+        return self._views(d)[1][self.adr_belly] > BELLY_FORCE
 
     def _ir(self, d):
-        r = d.sensordata[self.adr_ir]
+        r = self._views(d)[1][self.adr_ir]
         hit = (r > 0) & (r <= self.ir_range)
         return np.where(hit, np.minimum(1023.0, 1023.0 * IR_NEAR / np.maximum(r, 1e-6)), 0.0)
 
@@ -138,8 +149,8 @@ class Sensors:
         return np.clip(1023.0 * heat.sum(axis=1), 0, 1023)
 
     def _incline(self, d):
-        a = d.sensordata[self.adr_acc:self.adr_acc + 3]
-        pitch = math.degrees(math.atan2(a[0], a[2])) * 10.0
+        sd = self._views(d)[1]
+        pitch = math.degrees(math.atan2(sd[self.adr_acc], sd[self.adr_acc + 2])) * 10.0
         if self.incline_state is None:
             self.incline_state = pitch
         k = self.tick_dt / (INCLINE_TAU + self.tick_dt)
@@ -154,13 +165,13 @@ class Sensors:
                 v = self._force_beta(d) if name == "force_beta" else self._force_alpha(d)
                 if nz.force:
                     v = v + rng.normal(0.0, nz.force, v.shape)
-                out[name] = np.clip(np.rint(v), -1023, 1023).astype(np.int16)
+                out[name] = np.minimum(np.maximum(np.rint(v), -1023), 1023).astype(np.int16)
             elif name == "ir" or name == "pyro":
                 v = self._ir(d) if name == "ir" else self._pyro(d)
                 s = nz.ir if name == "ir" else nz.pyro
                 if s:
                     v = np.where(v > 0, v + rng.normal(0.0, s, v.shape), v)
-                out[name] = np.clip(np.rint(v), 0, 1023).astype(np.uint16)
+                out[name] = np.minimum(np.maximum(np.rint(v), 0), 1023).astype(np.uint16)
             elif name == "whisker" or name == "belly":
                 v = self._whisker(d) if name == "whisker" else np.bool_(self._belly(d))
                 if nz.switch_flip:
@@ -180,8 +191,8 @@ class Sensors:
     def truth(self, d: mujoco.MjData) -> dict:
         """Ground truth for metrics: never an input of the controller."""
         return {
-            "pos": d.xpos[self.torso].copy(),
-            "quat": d.xquat[self.torso].copy(),
-            "feet": d.sensordata[self.adr_feet] > 0.05,
+            "pos": d.sensordata[self.adr_pos:self.adr_pos + 3].copy(),
+            "quat": d.sensordata[self.adr_quat:self.adr_quat + 4].copy(),
+            "feet": d.sensordata[self.adr_feet] > FOOT_FORCE,
             "belly": bool(d.sensordata[self.adr_belly] > BELLY_FORCE),
         }

@@ -1,0 +1,128 @@
+"""Command line: run one episode and write its metrics and pictures, or benchmark the loop."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m sim_harness",
+                                description="Run a BL program on a simulated Genghis II (MuJoCo).")
+    p.add_argument("--program", default="controllers/tripod.bl",
+                   help="a .bl program, a .c file with P.manifest.json beside it, or py:stand / py:tripod")
+    p.add_argument("--terrain", default="flat", help="flat obstacle rock hole step_up step_down slope wall field rough")
+    p.add_argument("--terrain-params", default="", metavar="K=V,...", help="e.g. h=0.05,leg=2")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
+    p.add_argument("--noise", type=float, default=0.0, help="sensor noise, times the default profile (1: realistic)")
+    p.add_argument("--latency-ms", type=float, default=0.0, help="sensor latency (the serial line)")
+    p.add_argument("--cmd-speed", type=int, default=100)
+    p.add_argument("--cmd-turn", type=int, default=0)
+    p.add_argument("--gait", type=int, default=0, help="cmd_gait: 0 tripod, 1 ripple, 2 slow")
+    p.add_argument("--heat", action="append", default=[], metavar="X,Y,Z,S", help="a heat source for the pyro sensors")
+    p.add_argument("--model", default=None, help="a hand-written MJCF instead of the generated robot")
+    p.add_argument("--out", default="out/sim", help="folder for metrics.json, gait.png, trajectory.png")
+    p.add_argument("--video", action="store_true", help="also render video.gif (video.mp4 with ffmpeg)")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    return p
+
+
+def _bench_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m sim_harness bench",
+                                description="Simulated seconds per wall second, with and without the controller.")
+    p.add_argument("--program", default="controllers/tripod.bl")
+    p.add_argument("--duration", type=float, default=20.0)
+    p.add_argument("--terrain", default="flat")
+    p.add_argument("--json", default=None, help="also write the figures here")
+    p.add_argument("--debug", action="store_true")
+    return p
+
+
+def make_controller(program: str):
+    from . import pygaits
+    from .controller import ControllerError, PyController, load_program
+    if program.startswith("py:"):
+        gaits = {"stand": pygaits.stand, "tripod": pygaits.tripod()}
+        if program[3:] not in gaits:
+            raise ControllerError(f"no Python gait `{program[3:]}` (have {', '.join(gaits)})")
+        return PyController(gaits[program[3:]], 100, ["force_beta"], name=program)
+    return load_program(program)
+
+
+def run(args) -> int:
+    if args.video:
+        from .video import ensure_gl
+        ensure_gl()
+    from . import metrics, plots
+    from .loop import Episode, Scenario
+    from .terrain import parse_params
+    heat = []
+    for h in args.heat:
+        try:
+            x, y, z, s = (float(v) for v in h.split(","))
+        except ValueError:
+            raise SystemExit(f"error: --heat wants X,Y,Z,S, got `{h}`")
+        heat.append((x, y, z, s))
+    sc = Scenario(args.terrain, parse_params(args.terrain_params), args.seed, args.noise, args.latency_ms,
+                  (args.cmd_speed, args.cmd_turn, args.gait), tuple(heat), args.model)
+    ctrl = make_controller(args.program)
+    ep = Episode(ctrl, sc)
+    rec = None
+    if args.video:
+        from .video import Recorder
+        rec = Recorder(ep.m)
+    print(f"sim: {args.program} on {args.terrain} {args.terrain_params} seed {args.seed}, {args.duration:g} s, "
+          f"noise {args.noise:g}, tick {ctrl.tick_hz} Hz", file=sys.stderr)
+    tr = ep.run(args.duration, progress=not args.no_progress, video=rec)
+    m = metrics.compute(tr)
+    os.makedirs(args.out, exist_ok=True)
+    out = {"program": args.program, "scenario": {"terrain": sc.terrain, "terrain_params": sc.terrain_params,
+           "seed": sc.seed, "noise": sc.noise, "latency_ms": sc.latency_ms, "commands": list(sc.commands),
+           "heat": [list(h) for h in sc.heat]}, "tick_hz": ctrl.tick_hz, "metrics": m}
+    written = []
+    p = os.path.join(args.out, "metrics.json")
+    with open(p, "w") as f:
+        json.dump(out, f, indent=1, sort_keys=True)
+    written.append(p)
+    title = f"{os.path.basename(args.program)} on {args.terrain}"
+    p = os.path.join(args.out, "gait.png")
+    plots.gait_diagram(tr, p, window=min(args.duration, 10.0),
+                       title=f"{title}: legs stepping (shaded), mean legs in swing {m['mean_legs_in_swing']:.2f}")
+    written.append(p)
+    p = os.path.join(args.out, "trajectory.png")
+    plots.trajectory(tr, p, title=f"{title}: {m['forward_speed_cm_s']:.2f} cm/s forward, top view")
+    written.append(p)
+    if rec is not None:
+        written.append(rec.write(os.path.join(args.out, "video.mp4")))
+        rec.close()
+    print(metrics.table(m))
+    print("wrote " + ", ".join(written))
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    bench = bool(argv) and argv[0] == "bench"
+    args = (_bench_parser() if bench else _parser()).parse_args(argv[1:] if bench else argv)
+    from .controller import ControllerError
+    from .model import ModelError
+    from .video import VideoError
+    try:
+        if bench:
+            from .bench import bench as run_bench
+            return run_bench(args)
+        return run(args)
+    except (ModelError, ControllerError, VideoError) as e:
+        if args.debug:
+            raise
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

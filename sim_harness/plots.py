@@ -1,0 +1,81 @@
+"""Pictures of an episode: a gait diagram like the paper's Fig. 6, and a top-view trajectory."""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon, Rectangle  # noqa: E402
+
+from .metrics import yaw_of  # noqa: E402
+from .model import LEG_NAMES  # noqa: E402
+
+
+def _runs(flag: np.ndarray):
+    """(start index, length) of each run of True."""
+    f = np.concatenate([[False], flag, [False]]).astype(np.int8)
+    d = np.diff(f)
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    return list(zip(starts, ends - starts))
+
+
+def gait_diagram(tr, path: str, window: float | None = None, title: str = "") -> None:
+    """Legs on rows, shaded while the foot is off the ground (the leg is stepping)."""
+    dt = 1.0 / tr.tick_hz
+    n = len(tr.t)
+    lo = 0 if window is None else max(0, n - int(window / dt))
+    swing = ~tr.feet[lo:]
+    t0 = tr.t[lo] - dt
+    fig, ax = plt.subplots(figsize=(10, 3.2), dpi=110)
+    for row, leg in enumerate(range(6)):
+        spans = [(t0 + s * dt, k * dt) for s, k in _runs(swing[:, leg])]
+        ax.broken_barh(spans, (row + 0.1, 0.8), facecolors="0.35")
+    ax.set_yticks([r + 0.5 for r in range(6)], [f"{i} {LEG_NAMES[i]}" for i in range(6)])
+    ax.set_ylim(6, 0)
+    ax.set_xlim(t0, tr.t[-1])
+    ax.set_xlabel("time (s)")
+    mean = float(swing.sum(axis=1).mean()) if len(swing) else 0.0
+    ax.set_title(title or f"gait: shaded while a leg is stepping (foot off the ground); "
+                 f"mean legs in swing {mean:.2f}", fontsize=9)
+    ax.grid(axis="x", color="0.85")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def trajectory(tr, path: str, title: str = "", body=(0.35, 0.09)) -> None:
+    """Top view: the body's path coloured by time, heading ticks each second, terrain blocks."""
+    xy = tr.pos[:, :2] * 100
+    yaw = yaw_of(tr.quat)
+    fig, ax = plt.subplots(figsize=(7, 5), dpi=110)
+    pad = 25.0
+    x0, x1 = xy[:, 0].min() - pad, xy[:, 0].max() + pad
+    y0, y1 = xy[:, 1].min() - pad, xy[:, 1].max() + pad
+    for (cx, cy, hx, hy, top) in getattr(tr.terrain, "boxes", []):
+        c = "0.55" if top > 0 else "0.85"
+        ax.add_patch(Rectangle(((cx - hx) * 100, (cy - hy) * 100), 2 * hx * 100, 2 * hy * 100,
+                               facecolor=c, edgecolor="0.3", lw=0.5, alpha=0.6, zorder=0))
+    sc = ax.scatter(xy[:, 0], xy[:, 1], c=tr.t, s=2, cmap="viridis", zorder=2)
+    fig.colorbar(sc, ax=ax, label="time (s)", shrink=0.8)
+    step = max(1, tr.tick_hz)
+    for i in list(range(0, len(xy), step)) + [len(xy) - 1]:
+        ax.annotate("", xy=(xy[i, 0] + 4 * math.cos(yaw[i]), xy[i, 1] + 4 * math.sin(yaw[i])),
+                    xytext=(xy[i, 0], xy[i, 1]), arrowprops=dict(arrowstyle="->", color="C3", lw=0.8), zorder=3)
+    L, W = body[0] * 50, body[1] * 50
+    for i, col in ((0, "C0"), (len(xy) - 1, "C1")):
+        c, s = math.cos(yaw[i]), math.sin(yaw[i])
+        corners = [(xy[i, 0] + c * u - s * v, xy[i, 1] + s * u + c * v) for u, v in ((L, W), (-L, W), (-L, -W), (L, -W))]
+        ax.add_patch(Polygon(corners, closed=True, fill=False, edgecolor=col, lw=1.2, zorder=4))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_title(title or "top view: body path (start blue outline, end orange)", fontsize=9)
+    ax.grid(color="0.9")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
