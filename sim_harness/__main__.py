@@ -53,9 +53,6 @@ def make_controller(program: str):
 
 
 def run(args) -> int:
-    if args.video:
-        from .video import ensure_gl
-        ensure_gl()
     from . import metrics, plots
     from .loop import Episode, Scenario
     from .terrain import parse_params
@@ -103,10 +100,39 @@ def run(args) -> int:
     return 0
 
 
+def view(argv) -> int:
+    """The interactive MuJoCo viewer on a terrain, the robot standing (needs a display)."""
+    p = argparse.ArgumentParser(prog="python -m sim_harness view")
+    p.add_argument("--terrain", default="flat")
+    p.add_argument("--terrain-params", default="")
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args(argv)
+    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        print("error: the viewer needs a display (DISPLAY is not set); use --video for a recording",
+              file=sys.stderr)
+        return 2
+    import mujoco.viewer
+    from .model import ModelError, load
+    from .terrain import make, parse_params
+    try:
+        _t, built = make(args.terrain, args.seed, **parse_params(args.terrain_params))
+        m = load(built)
+    except ModelError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    mujoco.viewer.launch(m)
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "view":
+        return view(argv[1:])
     bench = bool(argv) and argv[0] == "bench"
     args = (_bench_parser() if bench else _parser()).parse_args(argv[1:] if bench else argv)
+    if getattr(args, "video", False):
+        from .video import ensure_gl     # before anything imports mujoco
+        ensure_gl()
     from .controller import ControllerError
     from .model import ModelError
     from .video import VideoError

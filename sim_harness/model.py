@@ -201,7 +201,7 @@ def build_xml(spec: RobotSpec, terrain_xml: str = "", terrain_assets: str = "",
   </default>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.55 0.5" rgb2="0.45 0.45 0.4" width="256" height="256"/>
-    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true"/>
+    <material name="grid" texture="grid" texrepeat="5 5" texuniform="true"/>
     {terrain_assets}
   </asset>
   <worldbody>

@@ -179,3 +179,23 @@ def test_model_lacking_a_sensor_is_a_clear_error(tmp_path):
 def test_unknown_terrain_is_a_clear_error():
     with pytest.raises(ModelError, match="unknown terrain `lava`"):
         Episode(hold([0] * 6, [0] * 6), Scenario("lava"))
+
+
+@pytest.mark.parametrize("h", [0.05, 0.08])
+def test_whisker_fires_at_a_step(h):
+    ep = Episode(PyController(pygaits.tripod(1.0), 100, ["whisker"]), Scenario("step_up", {"h": h, "at": 0.35}))
+    for _ in range(40):
+        ep.run(0.1)
+        if ep.sensors.read(ep.d, ["whisker"])["whisker"].any():
+            break
+    else:
+        pytest.fail("whiskers never fired")
+    front = ep.sensors.truth(ep.d)["pos"][0] + 0.175
+    assert 0.0 < 0.35 - front < 0.09
+
+
+def test_beta_force_tells_stance_from_swing_in_a_slow_tripod():
+    # at a 3 s period the servo's torque alone classifies nearly every tick (notes: 99%)
+    tr = Episode(PyController(pygaits.tripod(3.0), 100, ["force_beta"])).run(6.0)
+    fb, feet = tr.force_beta[100:], tr.feet[100:]
+    assert ((fb > 50) == feet).mean() > 0.95
