@@ -25,6 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default=None, help="a hand-written MJCF instead of the generated robot")
     p.add_argument("--out", default="out/sim", help="folder for metrics.json, gait.png, trajectory.png")
     p.add_argument("--video", action="store_true", help="also render video.gif (video.mp4 with ffmpeg)")
+    p.add_argument("--episodes", type=int, default=1,
+                   help="run seeds SEED..SEED+N-1 in one process; pictures are of the first")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     return p
@@ -75,10 +77,21 @@ def run(args) -> int:
           f"noise {args.noise:g}, tick {ctrl.tick_hz} Hz", file=sys.stderr)
     tr = ep.run(args.duration, progress=not args.no_progress, video=rec)
     m = metrics.compute(tr)
+    episodes = [m]
+    if args.episodes > 1:
+        import dataclasses
+
+        from .loop import run_batch
+        more = [dataclasses.replace(sc, seed=args.seed + k) for k in range(1, args.episodes)]
+        episodes += [metrics.compute(t) for t in run_batch(lambda: make_controller(args.program), more,
+                                                           args.duration)]
     os.makedirs(args.out, exist_ok=True)
     out = {"program": args.program, "scenario": {"terrain": sc.terrain, "terrain_params": sc.terrain_params,
            "seed": sc.seed, "noise": sc.noise, "latency_ms": sc.latency_ms, "commands": list(sc.commands),
            "heat": [list(h) for h in sc.heat]}, "tick_hz": ctrl.tick_hz, "metrics": m}
+    if len(episodes) > 1:
+        out["episodes"] = episodes
+        out["mean"] = metrics.mean(episodes)
     written = []
     p = os.path.join(args.out, "metrics.json")
     with open(p, "w") as f:
@@ -96,6 +109,9 @@ def run(args) -> int:
         written.append(rec.write(os.path.join(args.out, "video.mp4")))
         rec.close()
     print(metrics.table(m))
+    if len(episodes) > 1:
+        print(f"mean of {len(episodes)} episodes (seeds {args.seed}..{args.seed + len(episodes) - 1}):")
+        print(metrics.table(out["mean"]))
     print("wrote " + ", ".join(written))
     return 0
 

@@ -183,4 +183,10 @@ def run_episode(controller, scenario: Scenario, duration: float, **kw) -> Trace:
     return Episode(controller, scenario).run(duration, **kw)
 
 
-__all__ = ["Episode", "Scenario", "Trace", "run_episode", "ModelError", "ControllerError"]
+def run_batch(make_controller, scenarios, duration: float) -> list:
+    """Episodes one after another in this process, a fresh controller (its own state) for each;
+    a compiled program's library is loaded once and shared."""
+    return [Episode(make_controller(), sc).run(duration) for sc in scenarios]
+
+
+__all__ = ["Episode", "Scenario", "Trace", "run_episode", "run_batch", "ModelError", "ControllerError"]

@@ -97,3 +97,9 @@ def table(m: dict) -> str:
     rows = [(label, m[k], unit) for k, label, unit in LABELS if k in m]
     wl = max(len(r[0]) for r in rows)
     return "\n".join(f"  {label:<{wl}}  {v!s:>9}  {unit}" for label, v, unit in rows)
+
+
+def mean(ms: list) -> dict:
+    """The mean of each numeric metric over episodes."""
+    keys = [k for k in ms[0] if isinstance(ms[0][k], (int, float)) and ms[0][k] is not None]
+    return {k: round(float(np.mean([m[k] for m in ms])), 4) for k in keys}
