@@ -1,0 +1,31 @@
+# blc: `make test` and `make sim` set everything up on first use.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: all test sim bench eval view clean
+
+all: test
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test,sim]'
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+sim: $(STAMP)
+	$(PY) -m sim_harness --program controllers/tripod.bl --terrain flat --seed 0 --duration 20 --out out/sim
+
+bench: $(STAMP)
+	$(PY) bench/compile_speed.py
+	$(PY) -m sim_harness bench
+
+view: $(STAMP)
+	$(PY) -m sim_harness view --program controllers/tripod.bl
+
+clean:
+	rm -rf build out .pytest_cache

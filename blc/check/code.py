@@ -1,0 +1,618 @@
+"""Type checking of expressions and statements; the result is typed IR."""
+from __future__ import annotations
+
+import math
+
+from .. import ast as A
+from .. import ir
+from ..diagnostics import Label
+from ..types import (BOOL, F64, I32, I64, U8, U32, VOID, ArrayT, BoolT, EnumT, FixedT, FloatT,
+                     IntT, StructT, Type, is_int, is_numeric, is_scalar)
+from . import consteval
+from .consteval import NotConst
+
+ARITH = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod"}
+BITS = {"&": "band", "|": "bor", "^": "bxor"}
+SHIFTS = {"<<": "shl", ">>": "shr"}
+CMPS = {"==": "eq", "!=": "ne", "<": "lt", "<=": "le", ">": "gt", ">=": "ge"}
+LOGIC = {"&&": "land", "||": "lor"}
+BUILTINS = {"min": 2, "max": 2, "abs": 1, "clamp": 3, "sat_add": 2, "sat_sub": 2, "fresh": 1}
+UNITS = {"tick": "ticks", "ticks": "ticks", "ms": "ms", "s": "s"}
+
+
+class Bad(Exception):
+    """An expression had an error, already reported; stops the cascade for this expression."""
+
+
+class Scope:
+    """What the names in a piece of code can mean."""
+
+    def __init__(self, where: str, beh=None, fn=None, loops=None):
+        self.where = where        # fn | rule | const | net
+        self.beh = beh            # BehaviorInfo when checking a behavior's code
+        self.fn = fn              # FnInfo when checking a function
+        self.frames: list[dict] = [dict(loops or {})]
+
+    def push(self):
+        self.frames.append({})
+
+    def pop(self):
+        self.frames.pop()
+
+    def bind(self, name: str, entry):
+        self.frames[-1][name] = entry
+
+    def lookup(self, name: str):
+        for f in reversed(self.frames):
+            if name in f:
+                return f[name]
+        return None
+
+
+def adaptable(e) -> bool:
+    """Literals (and `index`) take their type from the other operand or the context."""
+    if isinstance(e, (A.IntLit, A.FloatLit, A.IndexKw)):
+        return True
+    if isinstance(e, A.Unary) and e.op in "-~":
+        return adaptable(e.operand)
+    if isinstance(e, A.Binary) and (e.op in ARITH or e.op in BITS):
+        return adaptable(e.left) and adaptable(e.right)
+    if isinstance(e, A.Select):
+        return adaptable(e.then) and adaptable(e.other)
+    return False
+
+
+class CodeChecker:
+    """Checks code against the program's declarations (given by `prog`, a check.Declarations)."""
+
+    def __init__(self, prog, rep):
+        self.p = prog
+        self.rep = rep
+
+    # ---- reporting ---------------------------------------------------------------------
+    def err(self, code, msg, span, label="", notes=None):
+        self.rep.error(code, msg, span, label, notes)
+        raise Bad()
+
+    def mismatch(self, want: Type, got: Type, span, what="expression"):
+        self.err("BL0201", f"type mismatch: expected `{want}`, found `{got}`", span,
+                 label=f"this {what} is `{got}`")
+
+    def expect(self, e: ir.Expr, want: Type | None, span):
+        if want is not None and e.ty != want:
+            self.mismatch(want, e.ty, span)
+        return e
+
+    # ---- constants ---------------------------------------------------------------------
+    def const_value(self, e: A.Node, scope: Scope, want: Type | None = None, what="value"):
+        x = self.expr(e, scope, want)
+        try:
+            return x, consteval.evaluate(x)
+        except NotConst:
+            self.err("BL0204", f"the {what} must be known at compile time", e.span,
+                     label="not a constant")
+        except (OverflowError, ValueError, ZeroDivisionError, RecursionError):
+            self.err("BL0204", f"the {what} cannot be computed at compile time", e.span)
+
+    def const_int(self, e, scope, what, lo=None, hi=None) -> int:
+        x, v = self.const_value(e, scope, None, what)
+        if not is_int(x.ty):
+            self.err("BL0201", f"the {what} must be an integer, found `{x.ty}`", e.span)
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            rng = f"{lo}..{hi}" if hi is not None else f"at least {lo}"
+            self.err("BL0203", f"the {what} is {v}, outside {rng}", e.span)
+        return v
+
+    # ---- types -------------------------------------------------------------------------
+    def type(self, t: A.Node) -> Type:
+        return self.p.resolve_type(t)
+
+    # ---- expressions -------------------------------------------------------------------
+    def expr(self, e, scope: Scope, want: Type | None = None) -> ir.Expr:
+        return getattr(self, "x_" + type(e).__name__)(e, scope, want)
+
+    def x_IntLit(self, e: A.IntLit, scope, want, negate=False):
+        v = -e.value if negate else e.value
+        if isinstance(want, IntT):
+            if not want.lo <= v <= want.hi:
+                self.err("BL0203", f"integer literal {v} does not fit in `{want}` "
+                         f"({want.lo}..{want.hi})", e.span)
+            return ir.Lit(want, v)
+        if isinstance(want, FixedT):
+            return self.fixed_lit(float(v), want, e.span)
+        if isinstance(want, FloatT):
+            return ir.Lit(want, consteval.round_float(want, float(v)))
+        for t in (I32, I64, IntT(64, False)):
+            if t.lo <= v <= t.hi:
+                return ir.Lit(t, v)
+        self.err("BL0203", f"integer literal {v} is too large for any integer type", e.span)
+
+    def fixed_lit(self, v: float, t: FixedT, span):
+        raw = round(v * (1 << t.fbits))
+        st = t.storage
+        if not st.lo <= raw <= st.hi:
+            lo, hi = st.lo / (1 << t.fbits), st.hi / (1 << t.fbits)
+            self.err("BL0203", f"literal {v:g} does not fit in `{t}` ({lo:g}..{hi:g})", span)
+        return ir.Lit(t, raw)
+
+    def x_FloatLit(self, e: A.FloatLit, scope, want, negate=False):
+        v = -e.value if negate else e.value
+        if math.isinf(v) or math.isnan(v):
+            self.err("BL0203", f"number literal `{e.text}` is out of range", e.span)
+        if isinstance(want, FixedT):
+            return self.fixed_lit(v, want, e.span)
+        if isinstance(want, FloatT):
+            if want.bits == 32 and abs(v) > 3.4028234663852886e38:
+                self.err("BL0203", f"number literal `{e.text}` is out of range for f32", e.span)
+            return ir.Lit(want, consteval.round_float(want, v))
+        if isinstance(want, IntT):
+            self.err("BL0201", f"type mismatch: expected `{want}`, found a number with a "
+                     "fraction", e.span, notes=["convert explicitly with `as`"])
+        return ir.Lit(F64, v)
+
+    def x_BoolLit(self, e, scope, want):
+        return ir.Lit(BOOL, e.value)
+
+    def x_IndexKw(self, e, scope, want):
+        if scope.beh is None or not scope.beh.replicated:
+            self.err("BL0103", "`index` is only defined inside a replicated behavior", e.span)
+        t = want if isinstance(want, IntT) else U8
+        return ir.Ref(t, "index", "index")
+
+    def x_Name(self, e: A.Name, scope: Scope, want):
+        ent = scope.lookup(e.name)
+        if ent is not None:
+            kind, ty = ent[0], ent[1]
+            if kind == "loop":
+                # network loop variables are compile-time values
+                return ir.Lit(ty, ent[2])
+            return ir.Ref(ty, kind, e.name)
+        beh = scope.beh
+        if beh is not None:
+            m = beh.members.get(e.name)
+            if m is not None:
+                kind, ty, _span = m
+                if kind == "out":
+                    self.err("BL0103", f"`{e.name}` is an output port; it cannot be read",
+                             e.span, notes=["send to it with `send " + e.name + "(...)`"])
+                return ir.Ref(ty, kind, e.name)
+            if beh.module is not None:
+                mv = self.p.modules[beh.module].vars.get(e.name)
+                if mv is not None:
+                    ref = ir.Ref(mv.ty, "shared", e.name, module=beh.module)
+                    self.p.shared_reads.append((beh.name, ref))
+                    return ref
+        c = self.p.consts.get(e.name)
+        if c is not None:
+            ty, value = self.p.const(e.name, e.span)
+            if is_scalar(ty):
+                return ir.Lit(ty, value)
+            return ir.Ref(ty, "const", e.name, value=value)
+        prm = self.p.params.get(e.name)
+        if prm is not None:
+            if scope.where == "const":
+                self.err("BL0204", f"parameter `{e.name}` can change at run time; a constant "
+                         "cannot depend on it", e.span)
+            return ir.Ref(self.p.param_type(e.name), "param", e.name)
+        self.unknown(e.name, e.span, scope)
+
+    def unknown(self, name, span, scope):
+        what = self.p.kind_of(name)
+        if what:
+            self.err("BL0103", f"`{name}` is a {what}, not a value", span,
+                     notes=self.p.declared_note(name))
+        self.err("BL0101", f"unknown name `{name}`", span, label="not found in this scope")
+
+    def x_Unary(self, e: A.Unary, scope, want):
+        if e.op == "-" and isinstance(e.operand, (A.IntLit, A.FloatLit)):
+            return getattr(self, "x_" + type(e.operand).__name__)(e.operand, scope, want,
+                                                                  negate=True)
+        if e.op == "+":
+            a = self.expr(e.operand, scope, want)
+            if not is_numeric(a.ty):
+                self.err("BL0202", f"unary `+` needs a number, found `{a.ty}`", e.span)
+            return a
+        a = self.expr(e.operand, scope, want)
+        if e.op == "-":
+            if not is_numeric(a.ty) or (isinstance(a.ty, IntT) and not a.ty.signed):
+                self.err("BL0202", f"cannot negate a value of type `{a.ty}`", e.span,
+                         notes=["unsigned integers have no negation; subtract from 0 to wrap"]
+                         if isinstance(a.ty, IntT) else None)
+            return ir.Unary(a.ty, "neg", a)
+        if e.op == "!":
+            if a.ty != BOOL:
+                self.err("BL0202", f"`!` needs a bool, found `{a.ty}`", e.span,
+                         notes=["for bitwise complement use `~`"])
+            return ir.Unary(BOOL, "not", a)
+        if not is_int(a.ty):
+            self.err("BL0202", f"`~` needs an integer, found `{a.ty}`", e.span)
+        return ir.Unary(a.ty, "bnot", a)
+
+    def operands(self, e, scope, want):
+        """Type both sides of a binary operation so that they agree."""
+        l_ad, r_ad = adaptable(e.left), adaptable(e.right)
+        if l_ad and not r_ad:
+            b = self.expr(e.right, scope, want)
+            a = self.expr(e.left, scope, b.ty)
+        else:
+            a = self.expr(e.left, scope, want)
+            b = self.expr(e.right, scope, a.ty)
+        if a.ty != b.ty:
+            self.err("BL0201", f"operands of `{e.op}` have different types: `{a.ty}` and "
+                     f"`{b.ty}`", e.span, notes=["convert one side explicitly with `as`"])
+        return a, b
+
+    def x_Binary(self, e: A.Binary, scope, want):
+        op = e.op
+        if op in LOGIC:
+            a = self.expr(e.left, scope, BOOL)
+            b = self.expr(e.right, scope, BOOL)
+            for x, side in ((a, e.left), (b, e.right)):
+                if x.ty != BOOL:
+                    self.err("BL0202", f"`{op}` needs bool operands, found `{x.ty}`", side.span)
+            return ir.Binary(BOOL, LOGIC[op], a, b)
+        if op in SHIFTS:
+            a = self.expr(e.left, scope, want)
+            if not is_int(a.ty):
+                self.err("BL0202", f"`{op}` needs an integer on its left, found `{a.ty}`",
+                         e.left.span)
+            b = self.expr(e.right, scope, U8)
+            if b.ty != U8:
+                self.err("BL0201", f"a shift count is `u8`, found `{b.ty}`", e.right.span,
+                         notes=["convert it with `as u8`"])
+            return ir.Binary(a.ty, SHIFTS[op], a, b)
+        if op in CMPS:
+            a, b = self.operands(e, scope, None)
+            t = a.ty
+            if op in ("==", "!="):
+                if not is_scalar(t):
+                    self.err("BL0202", f"`{op}` compares scalars; `{t}` is not one", e.span)
+            elif not is_numeric(t):
+                self.err("BL0202", f"`{op}` needs numbers, found `{t}`", e.span)
+            return ir.Binary(BOOL, CMPS[op], a, b)
+        a, b = self.operands(e, scope, want)
+        t = a.ty
+        if op in BITS:
+            if not is_int(t):
+                self.err("BL0202", f"`{op}` needs integers, found `{t}`", e.span,
+                         notes=["for bools use `&&` and `||`"] if t == BOOL else None)
+            return ir.Binary(t, BITS[op], a, b)
+        if not is_numeric(t):
+            self.err("BL0202", f"`{op}` needs numbers, found `{t}`", e.span)
+        if op == "%" and not is_int(t):
+            self.err("BL0202", f"`%` needs integers, found `{t}`", e.span)
+        return ir.Binary(t, ARITH[op], a, b)
+
+    def x_Select(self, e: A.Select, scope, want):
+        c = self.expr(e.cond, scope, BOOL)
+        if c.ty != BOOL:
+            self.mismatch(BOOL, c.ty, e.cond.span, "condition")
+        if adaptable(e.then) and not adaptable(e.other):
+            b = self.expr(e.other, scope, want)
+            a = self.expr(e.then, scope, b.ty)
+        else:
+            a = self.expr(e.then, scope, want)
+            b = self.expr(e.other, scope, a.ty)
+        if a.ty != b.ty:
+            self.err("BL0201", f"the two choices have different types: `{a.ty}` and `{b.ty}`",
+                     e.span)
+        return ir.Select(a.ty, c, a, b)
+
+    def x_Cast(self, e: A.Cast, scope, want):
+        t = self.type(e.type)
+        a = self.expr(e.operand, scope, None)
+        s = a.ty
+        ok = (is_numeric(t) and (is_numeric(s) or s == BOOL or isinstance(s, EnumT))) \
+            or (t == BOOL and is_int(s)) or s == t
+        if not ok:
+            self.err("BL0206", f"cannot convert `{s}` to `{t}`", e.span)
+        if s == t:
+            return a
+        return ir.Cast(t, a)
+
+    def x_Field(self, e: A.Field, scope, want):
+        if isinstance(e.base, A.Name) and scope.lookup(e.base.name) is None \
+                and not (scope.beh and e.base.name in scope.beh.members):
+            et = self.p.types.get(e.base.name)
+            if et is not None:
+                t = self.p.resolve_named(e.base.name, e.base.span)
+                if isinstance(t, EnumT):
+                    if e.name not in t.members:
+                        self.err("BL0208", f"enum `{t.name}` has no member `{e.name}`",
+                                 e.name_span, notes=["its members: " + ", ".join(t.members)])
+                    return ir.Lit(t, t.members.index(e.name))
+        a = self.expr(e.base, scope, None)
+        if not isinstance(a.ty, StructT):
+            self.err("BL0208", f"`{a.ty}` has no fields", e.name_span)
+        ft = a.ty.field(e.name)
+        if ft is None:
+            self.err("BL0208", f"struct `{a.ty.name}` has no field `{e.name}`", e.name_span,
+                     notes=["its fields: " + ", ".join(n for n, _ in a.ty.fields)])
+        return ir.FieldE(ft, a, e.name)
+
+    def x_Index(self, e: A.Index, scope, want):
+        a = self.expr(e.base, scope, None)
+        if not isinstance(a.ty, ArrayT):
+            self.err("BL0202", f"`{a.ty}` cannot be indexed", e.base.span)
+        i = self.expr(e.index, scope, None)
+        if not is_int(i.ty):
+            self.err("BL0201", f"an index is an integer, found `{i.ty}`", e.index.span)
+        try:
+            iv = consteval.evaluate(i)
+        except NotConst:
+            iv = None
+        except Exception:
+            iv = None
+        if iv is not None and not 0 <= iv < a.ty.n:
+            self.err("BL0209", f"index {iv} is out of range for `{a.ty}`", e.index.span)
+        return ir.IndexE(a.ty.elem, a, i)
+
+    def x_Call(self, e: A.Call, scope, want):
+        if e.name in BUILTINS:
+            return self.builtin(e, scope, want)
+        st = self.p.types.get(e.name)
+        if st is not None:
+            t = self.p.resolve_named(e.name, e.name_span)
+            if isinstance(t, StructT):
+                return self.struct_lit(e, t, scope)
+            self.err("BL0103", f"`{e.name}` is not a struct or function", e.name_span)
+        fn = self.p.fns.get(e.name)
+        if fn is None:
+            self.unknown(e.name, e.name_span, scope)
+        sig = self.p.fn_sig(e.name)
+        if scope.where == "const":
+            self.err("BL0204", "a function call cannot be evaluated at compile time", e.span)
+        if len(e.args) != len(sig[0]):
+            self.err("BL0205", f"`{e.name}` takes {len(sig[0])} argument(s), "
+                     f"{len(e.args)} given", e.span, notes=self.p.declared_note(e.name))
+        args = []
+        for arg, (pname, pt) in zip(e.args, sig[0]):
+            if arg.name is not None:
+                self.err("BL0205", "function arguments are positional", arg.span)
+            args.append(self.expect(self.expr(arg.value, scope, pt), pt, arg.value.span))
+        if scope.fn is not None:
+            scope.fn.calls.add(e.name)
+            scope.fn.call_spans.setdefault(e.name, e.span)
+        return ir.Call(sig[1], e.name, args)
+
+    def struct_lit(self, e: A.Call, t: StructT, scope):
+        given = {}
+        for arg in e.args:
+            if arg.name is None:
+                self.err("BL0205", f"fields of `{t.name}` are given by name: "
+                         f"`{t.name}({t.fields[0][0] if t.fields else 'x'}: ...)`", arg.span)
+            ft = t.field(arg.name)
+            if ft is None:
+                self.err("BL0208", f"struct `{t.name}` has no field `{arg.name}`", arg.span)
+            if arg.name in given:
+                self.err("BL0102", f"field `{arg.name}` given twice", arg.span)
+            given[arg.name] = self.expect(self.expr(arg.value, scope, ft), ft, arg.value.span)
+        missing = [n for n, _ in t.fields if n not in given]
+        if missing:
+            self.err("BL0205", f"missing field(s) of `{t.name}`: {', '.join(missing)}", e.span)
+        return ir.StructE(t, [(n, given[n]) for n, _ in t.fields])
+
+    def builtin(self, e: A.Call, scope, want):
+        n = BUILTINS[e.name]
+        if len(e.args) != n:
+            self.err("BL0205", f"`{e.name}` takes {n} argument(s), {len(e.args)} given", e.span)
+        for arg in e.args:
+            if arg.name is not None:
+                self.err("BL0205", "builtin arguments are positional", arg.span)
+        if e.name == "fresh":
+            arg = e.args[0].value
+            beh = scope.beh
+            if not (isinstance(arg, A.Name) and beh and beh.members.get(arg.name, ("",))[0] == "in"):
+                self.err("BL0103", "`fresh` takes an input port of this behavior", arg.span)
+            return ir.Builtin(BOOL, "fresh", [ir.Ref(beh.members[arg.name][1], "in", arg.name)])
+        vals = [x.value for x in e.args]
+        # type the first non-literal argument first; the rest follow it
+        order = sorted(range(n), key=lambda k: adaptable(vals[k]))
+        typed: dict[int, ir.Expr] = {}
+        t = want if is_numeric(want) else None
+        for k in order:
+            x = self.expr(vals[k], scope, t)
+            t = x.ty if t is None else t
+            typed[k] = self.expect(x, t, vals[k].span)
+        if not is_numeric(t):
+            self.err("BL0202", f"`{e.name}` needs numbers, found `{t}`", e.span)
+        if e.name in ("sat_add", "sat_sub") and not isinstance(t, (IntT, FixedT)):
+            self.err("BL0202", f"`{e.name}` needs integers or fixed point, found `{t}`", e.span)
+        if e.name == "abs" and isinstance(t, IntT) and not t.signed:
+            self.err("BL0202", f"`abs` of an unsigned `{t}` is the value itself", e.span)
+        return ir.Builtin(t, e.name, [typed[k] for k in range(n)])
+
+    def x_ArrayLit(self, e: A.ArrayLit, scope, want):
+        if not e.elems:
+            self.err("BL0202", "an array literal needs at least one element", e.span,
+                     notes=["write `[x; N]` for N copies of x"])
+        et = want.elem if isinstance(want, ArrayT) else None
+        elems = []
+        for x in e.elems:
+            v = self.expr(x, scope, et)
+            et = v.ty if et is None else et
+            elems.append(self.expect(v, et, x.span))
+        if isinstance(want, ArrayT) and want.elem == et and want.n != len(elems):
+            self.err("BL0201", f"type mismatch: expected `{want}`, found {len(elems)} "
+                     "element(s)", e.span)
+        return ir.ArrayE(ArrayT(et, len(elems)), elems)
+
+    def x_ArrayRep(self, e: A.ArrayRep, scope, want):
+        n = self.const_int(e.count, scope, "repeat count", 1, 65535)
+        et = want.elem if isinstance(want, ArrayT) else None
+        v = self.expr(e.elem, scope, et)
+        if et is not None:
+            self.expect(v, et, e.elem.span)
+        return ir.ArrayE(ArrayT(v.ty, n), [v] * n)
+
+    def duration(self, d: A.Duration, scope) -> ir.Expr:
+        unit = UNITS.get(d.unit)
+        if unit is None:
+            self.err("BL0601", f"unknown time unit `{d.unit}`", d.unit_span,
+                     notes=["durations are in `ticks`, `ms` or `s`"])
+        v = self.expr(d.value, scope, None)
+        if not is_int(v.ty):
+            self.err("BL0201", f"a duration is an integer, found `{v.ty}`", d.value.span)
+        t = ir.Ticks(U32, v, unit, self.p.hz)
+        try:
+            return ir.Lit(U32, consteval.evaluate(t))
+        except NotConst:
+            return t
+
+    # ---- statements --------------------------------------------------------------------
+    def block(self, stmts, scope: Scope) -> list:
+        scope.push()
+        out = []
+        for s in stmts:
+            try:
+                out.append(self.stmt(s, scope))
+            except Bad:
+                pass
+        scope.pop()
+        return out
+
+    def stmt(self, s, scope: Scope):
+        return getattr(self, "s_" + type(s).__name__)(s, scope)
+
+    def s_Let(self, s: A.Let, scope):
+        t = self.type(s.type)
+        v = self.expect(self.expr(s.value, scope, t), t, s.value.span)
+        scope.bind(s.name, ("local", t, s.span))
+        return ir.Let(s.name, t, v)
+
+    def s_Assign(self, s: A.Assign, scope):
+        target = self.lvalue(s.target, scope)
+        if s.op == "=":
+            v = self.expect(self.expr(s.value, scope, target.ty), target.ty, s.value.span)
+            return ir.Assign(target, v)
+        op = s.op[:-1]
+        fake = A.Binary(s.span, op, s.target, s.value)
+        v = self.expr(fake, scope, target.ty)
+        return ir.Assign(target, self.expect(v, target.ty, s.span))
+
+    def lvalue(self, e, scope) -> ir.Expr:
+        root = e
+        path_index = None
+        while isinstance(root, (A.Field, A.Index)):
+            if isinstance(root, A.Index) and isinstance(root.base, A.Name):
+                path_index = root.index
+            root = root.base
+        if not isinstance(root, A.Name):
+            self.err("BL0207", "cannot assign to this expression", e.span)
+        ent = scope.lookup(root.name)
+        beh = scope.beh
+        if ent is None and beh is not None:
+            m = beh.members.get(root.name)
+            if m is not None and m[0] != "var":
+                what = {"in": "an input port", "out": "an output port", "timer": "a timer"}[m[0]]
+                note = [f"send to it with `send {root.name}(...)`"] if m[0] == "out" else None
+                self.err("BL0207", f"cannot assign to `{root.name}`: it is {what}", root.span,
+                         notes=note)
+        elif ent is not None and ent[0] == "loop":
+            self.err("BL0207", f"cannot assign to loop variable `{root.name}`", root.span)
+        if ent is None and (beh is None or root.name not in beh.members):
+            if beh is not None and beh.module is not None \
+                    and root.name in self.p.modules[beh.module].vars:
+                indexed = isinstance(path_index, A.IndexKw)
+                self.p.shared_writes.append((beh.name, beh.module, root.name, indexed, e.span))
+            elif root.name in self.p.consts or root.name in self.p.params:
+                kind = "constant" if root.name in self.p.consts else "parameter"
+                self.err("BL0207", f"cannot assign to {kind} `{root.name}`", root.span,
+                         notes=["parameters are changed from outside, between ticks"]
+                         if kind == "parameter" else None)
+        target = self.expr(e, scope, None)
+        self.mark_cur(target)
+        return target
+
+    def mark_cur(self, target):
+        while isinstance(target, (ir.FieldE, ir.IndexE)):
+            target = target.a
+        if isinstance(target, ir.Ref) and target.kind == "shared":
+            target.access = "cur"
+
+    def s_ExprStmt(self, s: A.ExprStmt, scope):
+        if not isinstance(s.expr, A.Call):
+            self.err("BL0211", "this expression does nothing", s.span,
+                     notes=["only a call can stand alone as a statement"])
+        return ir.ExprStmt(self.expr(s.expr, scope, None))
+
+    def s_If(self, s: A.If, scope):
+        c = self.expr(s.cond, scope, BOOL)
+        if c.ty != BOOL:
+            self.mismatch(BOOL, c.ty, s.cond.span, "condition")
+        then = self.block(s.then, scope)
+        other = self.block(s.other, scope) if s.other is not None else []
+        return ir.If(c, then, other)
+
+    def s_For(self, s: A.For, scope):
+        lo_e = self.expr(s.lo, scope, None if adaptable(s.lo) else None)
+        if adaptable(s.lo) and not adaptable(s.hi):
+            hi_e = self.expr(s.hi, scope, None)
+            lo_e = self.expr(s.lo, scope, hi_e.ty)
+        else:
+            hi_e = self.expr(s.hi, scope, lo_e.ty)
+        if not is_int(lo_e.ty) or lo_e.ty != hi_e.ty:
+            self.err("BL0201", f"loop bounds must be integers of one type, found `{lo_e.ty}` "
+                     f"and `{hi_e.ty}`", s.span)
+        try:
+            lo = consteval.evaluate(lo_e)
+            hi = consteval.evaluate(hi_e)
+        except NotConst:
+            self.err("BL0204", "loop bounds must be known at compile time (so that a tick's "
+                     "time is bounded)", s.lo.span.to(s.hi.span))
+        scope.push()
+        scope.bind(s.var, ("local", lo_e.ty, s.span))
+        scope.frames[-1]["__loopvar__"] = s.var
+        body = self.block(s.body, scope)
+        scope.pop()
+        return ir.For(s.var, lo_e.ty, lo, hi, body)
+
+    def s_Return(self, s: A.Return, scope):
+        if scope.fn is None:
+            self.err("BL0211", "`return` is only allowed in a function", s.span)
+        ret = scope.fn.ret
+        if s.value is None:
+            if ret != VOID:
+                self.err("BL0201", f"this function returns `{ret}`; `return` needs a value",
+                         s.span)
+            return ir.Return(None)
+        if ret == VOID:
+            self.err("BL0201", "this function returns nothing", s.value.span)
+        return ir.Return(self.expect(self.expr(s.value, scope, ret), ret, s.value.span))
+
+    def in_behavior(self, s, scope, what):
+        if scope.beh is None:
+            self.err("BL0211", f"`{what}` is only allowed in a behavior's rules", s.span,
+                     notes=["functions are pure: they compute a value and touch no port"])
+        return scope.beh
+
+    def s_Send(self, s: A.Send, scope):
+        beh = self.in_behavior(s, scope, "send")
+        m = beh.members.get(s.port)
+        if m is None or m[0] != "out":
+            if m is not None:
+                self.err("BL0103", f"`{s.port}` is not an output port of `{beh.name}`",
+                         s.port_span, notes=[Label(m[2], "declared here")])
+            self.err("BL0101", f"`{beh.name}` has no output port `{s.port}`", s.port_span)
+        t = m[1]
+        return ir.Send(s.port, self.expect(self.expr(s.value, scope, t), t, s.value.span))
+
+    def timer(self, s, scope, name):
+        beh = self.in_behavior(s, scope, "start" if isinstance(s, A.StartTimer) else "stop")
+        m = beh.members.get(name)
+        if m is None or m[0] != "timer":
+            self.err("BL0101", f"`{beh.name}` has no timer `{name}`", s.span)
+
+    def s_StartTimer(self, s: A.StartTimer, scope):
+        self.timer(s, scope, s.timer)
+        return ir.Start(s.timer, self.duration(s.duration, scope))
+
+    def s_StopTimer(self, s: A.StopTimer, scope):
+        self.timer(s, scope, s.timer)
+        return ir.Stop(s.timer)
+
+    def s_Activate(self, s: A.Activate, scope):
+        self.in_behavior(s, scope, "activate" if s.on else "deactivate")
+        if s.module not in self.p.modules:
+            self.err("BL0101", f"unknown module `{s.module}`", s.span)
+        return ir.Activate(s.module, s.on)

@@ -1,0 +1,333 @@
+"""The network: wires, priorities, suppression and inhibition, causality and the schedule."""
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field
+
+from .. import ast as A
+from .. import ir
+from ..diagnostics import Label
+from ..types import BOOL, I32, ArrayT
+from .code import Bad, Scope
+
+
+@dataclass
+class Net:
+    in_sinks: dict = field(default_factory=dict)
+    out_sinks: dict = field(default_factory=dict)
+    act_sinks: dict = field(default_factory=dict)
+    mod_sinks: dict = field(default_factory=dict)
+    schedule: list = field(default_factory=list)
+    delayed_outputs: set = field(default_factory=set)
+    node_count: int = 0
+
+
+@dataclass
+class End:
+    kind: str            # sensor | actuator | in | out | module
+    name: str
+    index: int | None
+    port: str | None
+    ty: object
+    span: object
+
+
+def check_network(d, behaviors, modules, rep) -> Net:
+    nc = _NetChecker(d, {b.name: b for b in behaviors}, {m.name: m for m in modules}, rep)
+    for it in d.net:
+        nc.item(it, {})
+    nc.finish()
+    return nc.net
+
+
+class _NetChecker:
+    def __init__(self, d, behs, mods, rep):
+        self.d, self.behs, self.mods, self.rep = d, behs, mods, rep
+        self.code = d.code
+        self.net = Net()
+        self.order = 0
+        self.edges: dict = {}       # (beh, idx) -> {(beh, idx): span}
+        self.seen_wires: dict = {}
+        self.used_ports: set = set()
+
+    # ---- expansion -----------------------------------------------------------------
+    def scope(self, env):
+        s = Scope("net")
+        for k, v in env.items():
+            s.bind(k, ("loop", I32, v))
+        return s
+
+    def item(self, it, env):
+        try:
+            if isinstance(it, A.NetFor):
+                sc = self.scope(env)
+                lo = self.code.const_int(it.lo, sc, "loop bound")
+                hi = self.code.const_int(it.hi, sc, "loop bound")
+                if hi - lo > 65536:
+                    self.code.err("BL0203", f"a network loop of {hi - lo} steps is too long",
+                                  it.span)
+                for v in range(lo, hi):
+                    for sub in it.items:
+                        self.item(sub, {**env, it.var: v})
+            elif isinstance(it, A.Wire):
+                self.wire(it, env)
+            else:
+                self.suppress(it, env)
+        except Bad:
+            pass
+
+    # ---- endpoints -----------------------------------------------------------------
+    def endpoint(self, ep: A.Endpoint, env) -> End:
+        d, code = self.d, self.code
+        sub = None
+        if ep.sub is not None:
+            sub = code.const_int(ep.sub, self.scope(env), "index", 0)
+        kind = d.kind_of(ep.name)
+        if kind in ("sensor", "actuator"):
+            decl = (d.sensors if kind == "sensor" else d.actuators)[ep.name]
+            t = d.resolve_type(decl.type)
+            if ep.port is not None:
+                code.err("BL0303", f"{kind} `{ep.name}` has no ports", ep.port_span)
+            if sub is not None:
+                if not isinstance(t, ArrayT):
+                    code.err("BL0303", f"{kind} `{ep.name}` is not an array", ep.sub.span)
+                if sub >= t.n:
+                    code.err("BL0209", f"index {sub} is out of range for `{ep.name}` ({t})",
+                             ep.sub.span)
+                t = t.elem
+            return End(kind, ep.name, sub, None, t, ep.span)
+        if kind == "behavior":
+            b = self.behs.get(ep.name)
+            if b is None:
+                raise Bad()
+            if b.replicated and sub is None:
+                code.err("BL0303", f"`{ep.name}` is replicated {b.count} times: name one "
+                         f"instance, as in `{ep.name}[0].{ep.port or 'port'}`", ep.span)
+            if not b.replicated and sub is not None:
+                code.err("BL0303", f"`{ep.name}` is not replicated; it takes no index",
+                         ep.sub.span)
+            if sub is not None and sub >= b.count:
+                code.err("BL0209", f"instance {sub} is out of range: `{ep.name}` has "
+                         f"{b.count}", ep.sub.span)
+            if ep.port is None:
+                code.err("BL0303", f"name a port of `{ep.name}`, as in `{ep.name}.port`",
+                         ep.span)
+            for p in b.inputs:
+                if p.name == ep.port:
+                    return End("in", b.name, sub, p.name, p.ty, ep.span)
+            for p in b.outputs:
+                if p.name == ep.port:
+                    return End("out", b.name, sub, p.name, p.ty, ep.span)
+            code.err("BL0101", f"`{ep.name}` has no port `{ep.port}`", ep.port_span,
+                     notes=["its ports: " + ", ".join(p.name for p in b.inputs + b.outputs)])
+        if kind == "module":
+            if ep.port != "active" or sub is not None:
+                code.err("BL0303", f"a module is wired only through `{ep.name}.active`",
+                         ep.span)
+            return End("module", ep.name, None, "active", BOOL, ep.span)
+        if kind:
+            code.err("BL0303", f"`{ep.name}` is a {kind}; it cannot be wired", ep.span)
+        code.err("BL0101", f"unknown name `{ep.name}`", ep.span,
+                 notes=["a wire joins sensors, behavior ports, actuators and `Module.active`"])
+
+    def source(self, e: End, what: str) -> ir.Source:
+        if e.kind not in ("sensor", "out"):
+            desc = {"in": "an input port", "actuator": "an actuator",
+                    "module": "a module's activation"}[e.kind]
+            self.code.err("BL0303", f"{what} must be a sensor or an output port; this is "
+                          f"{desc}", e.span)
+        if e.kind == "out":
+            self.used_ports.add((e.name, e.port))
+        return ir.Source(e.kind, e.name, e.index, e.port, e.ty, e.span)
+
+    def sink(self, e: End, allow_out=False) -> ir.Sink:
+        if e.kind == "sensor" or (e.kind == "out" and not allow_out):
+            desc = "a sensor" if e.kind == "sensor" else "an output port"
+            self.code.err("BL0303", f"a wire cannot end at {desc}", e.span,
+                          notes=["wires go from sensors and output ports to input ports, "
+                                 "actuators and `Module.active`"])
+        net = self.net
+        if e.kind == "in":
+            self.used_ports.add((e.name, e.port))
+            key = (e.name, e.index, e.port)
+            if key not in net.in_sinks:
+                port = next(p for p in self.behs[e.name].inputs if p.name == e.port)
+                net.in_sinks[key] = ir.Sink("in", e.name, e.index, e.port, e.ty, port.resolve)
+            return net.in_sinks[key]
+        if e.kind == "out":
+            key = (e.name, e.index, e.port)
+            if key not in net.out_sinks:
+                net.out_sinks[key] = ir.Sink("out", e.name, e.index, e.port, e.ty)
+            return net.out_sinks[key]
+        if e.kind == "actuator":
+            key = (e.name, e.index)
+            other = (e.name, None) if e.index is not None else None
+            clash = [k for k in net.act_sinks if k[0] == e.name
+                     and (k == other or (e.index is None and k[1] is not None))]
+            if clash:
+                self.code.err("BL0305", f"actuator `{e.name}` is wired both as a whole and "
+                              "element by element", e.span)
+            if key not in net.act_sinks:
+                res = next(a[4] for a in self.d_actuators() if a[0] == e.name)
+                net.act_sinks[key] = ir.Sink("actuator", e.name, e.index, None, e.ty, res)
+            return net.act_sinks[key]
+        key = e.name
+        if key not in net.mod_sinks:
+            net.mod_sinks[key] = ir.Sink("module", e.name, None, None, BOOL)
+        return net.mod_sinks[key]
+
+    def d_actuators(self):
+        out = []
+        for name, a in self.d.actuators.items():
+            res = a.resolve[0] if a.resolve else None
+            out.append((name, None, None, None, res))
+        return out
+
+    def owner(self, sink: ir.Sink):
+        if sink.kind in ("in", "out"):
+            return (sink.name, sink.index)
+        return None
+
+    def edge(self, src: ir.Source, sink: ir.Sink, delayed: bool, span):
+        if delayed or src.kind != "out":
+            return
+        dst = self.owner(sink)
+        if dst is None:
+            return
+        self.edges.setdefault((src.name, src.index), {}).setdefault(dst, span)
+
+    # ---- wires ---------------------------------------------------------------------
+    def wire(self, w: A.Wire, env):
+        src_end = self.endpoint(w.src, env)
+        src = self.source(src_end, "the start of a wire")
+        prio = 0
+        if w.priority is not None:
+            prio = self.code.const_int(w.priority, self.scope(env), "priority")
+            if not 0 <= prio <= 255:
+                self.rep.error("BL0302", f"priority {prio} is outside 0..255", w.priority.span)
+                return
+        for dep in w.dsts:
+            try:
+                dst_end = self.endpoint(dep, env)
+                sink = self.sink(dst_end)
+                if dst_end.ty != src.ty:
+                    self.code.err("BL0201", f"type mismatch on wire: `{src.text()}` carries "
+                                  f"`{src.ty}`, `{sink.text()}` takes `{dst_end.ty}`",
+                                  dep.span, notes=[Label(w.src.span, "the source")])
+                key = (src.key(), sink.kind, sink.text())
+                if key in self.seen_wires:
+                    self.code.err("BL0304", f"`{src.text()}` is wired to `{sink.text()}` twice",
+                                  w.span, notes=[Label(self.seen_wires[key], "first wire")])
+                self.seen_wires[key] = w.span
+                if w.delayed and src.kind == "out":
+                    self.net.delayed_outputs.add((src.name, src.index, src.port))
+                sink.inbound.append(ir.Inbound(src, prio, w.delayed, self.order, w.span))
+                self.order += 1
+                self.edge(src, sink, w.delayed, w.span)
+            except Bad:
+                pass
+
+    def suppress(self, s: A.Suppress, env):
+        tgt = self.endpoint(s.target, env)
+        if tgt.kind in ("sensor", "module"):
+            self.code.err("BL0303", f"{s.kind} acts on input ports, output ports and actuators",
+                          s.target.span)
+        ctrl = self.source(self.endpoint(s.control, env), f"the controller of {s.kind}")
+        if s.kind == "suppress" and ctrl.ty != tgt.ty:
+            self.code.err("BL0201", f"type mismatch: `{ctrl.text()}` carries `{ctrl.ty}` but "
+                          f"the suppressed port carries `{tgt.ty}`", s.control.span,
+                          notes=["a suppressor's messages replace the port's own, so their "
+                                 "types must agree (inhibition takes any type)"])
+        ticks = self.code.duration(s.duration, self.scope(env))
+        sink = self.sink(tgt, allow_out=True)
+        if s.delayed and ctrl.kind == "out":
+            self.net.delayed_outputs.add((ctrl.name, ctrl.index, ctrl.port))
+        node = ir.Node(self.net.node_count, s.kind, ctrl, ticks, s.delayed, s.span)
+        self.net.node_count += 1
+        sink.nodes.append(node)
+        self.edge(ctrl, sink, s.delayed, s.span)
+
+    # ---- whole-network checks ------------------------------------------------------
+    def finish(self):
+        for sink in list(self.net.in_sinks.values()) + list(self.net.act_sinks.values()):
+            self.conflicts(sink)
+        self.schedule()
+        self.warnings()
+
+    def conflicts(self, sink: ir.Sink):
+        sink.inbound.sort(key=lambda x: (-x.priority, x.order))
+        groups: dict = {}
+        for x in sink.inbound:
+            groups.setdefault(x.priority, []).append(x)
+        if sink.resolve:
+            return
+        for prio, xs in groups.items():
+            if len(xs) > 1:
+                a, b = xs[0], xs[1]
+                self.rep.error(
+                    "BL0301", f"`{a.src.text()}` and `{b.src.text()}` both reach "
+                    f"`{sink.text()}` at priority {prio}", b.span,
+                    label="second writer at the same priority",
+                    notes=[Label(a.span, "first writer"),
+                           "give them different priorities with `@ N`, or say how to combine "
+                           "them with `resolve max|min|sum|or|and|first|last` on the port"])
+
+    def schedule(self):
+        nodes = []
+        for b in sorted(self.behs.values(), key=lambda b: b.order):
+            for i in (range(b.count) if b.replicated else [None]):
+                nodes.append((b.name, i))
+        rank = {n: k for k, n in enumerate(nodes)}
+        indeg = {n: 0 for n in nodes}
+        for a, outs in self.edges.items():
+            for bnode in outs:
+                indeg[bnode] += 1
+        heap = [(rank[n], n) for n in nodes if indeg[n] == 0]
+        heapq.heapify(heap)
+        order = []
+        while heap:
+            _r, n = heapq.heappop(heap)
+            order.append(n)
+            for m in self.edges.get(n, {}):
+                indeg[m] -= 1
+                if indeg[m] == 0:
+                    heapq.heappush(heap, (rank[m], m))
+        if len(order) < len(nodes):
+            self.report_cycle({n for n in nodes if indeg[n] > 0})
+            return
+        self.net.schedule = [ir.Instance(b, i, k) for k, (b, i) in enumerate(order)]
+
+    def report_cycle(self, left: set):
+        start = min(left, key=lambda n: (self.behs[n[0]].order, n[1] or 0))
+        path, seen = [start], {start: 0}
+        cur = start
+        while True:
+            nxt = min((m for m in self.edges.get(cur, {}) if m in left),
+                      key=lambda n: (self.behs[n[0]].order, n[1] or 0))
+            if nxt in seen:
+                cyc = path[seen[nxt]:] + [nxt]
+                break
+            seen[nxt] = len(path)
+            path.append(nxt)
+            cur = nxt
+
+        def name(n):
+            return n[0] if n[1] is None else f"{n[0]}[{n[1]}]"
+        notes = [Label(self.edges[a][b], f"`{name(a)}` reaches `{name(b)}` in the same tick here")
+                 for a, b in zip(cyc, cyc[1:])]
+        first_span = self.edges[cyc[0]][cyc[1]]
+        self.rep.error("BL0501", "same-tick cycle: " + " -> ".join(name(n) for n in cyc),
+                       first_span, notes=notes + [
+                           "messages on a same-tick wire arrive in the tick they are sent, so "
+                           "a cycle has no order to run in; mark one wire of it `delayed`"])
+
+    def warnings(self):
+        for b in sorted(self.behs.values(), key=lambda b: b.order):
+            for p in b.inputs:
+                if (b.name, p.name) not in self.used_ports:
+                    self.rep.warning("BL0901", f"input port `{b.name}.{p.name}` is never wired; "
+                                     "it keeps its initial value", p.span)
+            for p in b.outputs:
+                if (b.name, p.name) not in self.used_ports:
+                    self.rep.warning("BL0902", f"output port `{b.name}.{p.name}` is never "
+                                     "wired; its messages go nowhere", p.span)

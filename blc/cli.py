@@ -1,0 +1,118 @@
+"""The `blc` command line."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+
+from . import __version__
+
+EXIT_OK, EXIT_USER, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 3
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        print(f"blc: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_USAGE)
+
+
+def _args(argv):
+    ap = _Parser(prog="blc", description="Compile a Behavior Language program to portable C.")
+    ap.add_argument("input", nargs="?", help="the root .bl file")
+    ap.add_argument("-o", "--output", help="output .c file (its .h is written beside it); "
+                    "for --emit other than c, the file to write (default: standard output)")
+    ap.add_argument("-I", dest="include", action="append", default=[], metavar="DIR",
+                    help="add DIR to the import search path (before stdlib_bl)")
+    ap.add_argument("--emit", choices=["c", "h", "ir", "ast", "manifest"], default=None,
+                    help="what to write (default: c and h when -o is given)")
+    ap.add_argument("--check", action="store_true", help="report diagnostics only")
+    ap.add_argument("-Werror", dest="werror", action="store_true",
+                    help="treat warnings as errors")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks of compiler bugs")
+    ap.add_argument("--version", action="version", version=f"blc {__version__}")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = _args(sys.argv[1:] if argv is None else argv)
+    if args.input is None:
+        print("blc: error: no input file (try `blc --help`)", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        return _run(args)
+    except RecursionError:
+        print("error[BL0005]: program too deeply nested for the compiler", file=sys.stderr)
+        return EXIT_USER
+    except Exception:  # a compiler bug, never the user's fault
+        print("bug: blc crashed; please report this with the input file", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        else:
+            print("(run with --debug for the traceback)", file=sys.stderr)
+        return EXIT_BUG
+
+
+def _run(args) -> int:
+    from .driver import compile_ir, parse_only
+    from .emit_c import emit
+
+    if args.emit == "ast":
+        text, rep = parse_only(args.input, args.include)
+        if rep.diags:
+            print(rep.render(), file=sys.stderr)
+        if text is None:
+            return EXIT_USER
+        return _write(args.output, text)
+    prog, rep = compile_ir(args.input, args.include, args.werror)
+    if rep.diags:
+        print(rep.render(), file=sys.stderr)
+    if prog is None:
+        return EXIT_USER
+    if args.check:
+        return EXIT_OK
+    src = _display(args.input)
+    if args.emit == "ir":
+        from .ir import dump
+        return _write(args.output, dump(prog))
+    if args.emit == "manifest":
+        from .manifest import manifest
+        return _write(args.output, json.dumps(manifest(prog), indent=2, sort_keys=True) + "\n")
+    if args.emit in ("c", "h") and not args.output:
+        c, h = emit(prog, f"{prog.name}.h", src)
+        return _write(None, c if args.emit == "c" else h)
+    if not args.output:
+        print("blc: error: give -o FILE.c, or --emit WHAT to write to standard output",
+              file=sys.stderr)
+        return EXIT_USAGE
+    base, _ext = os.path.splitext(args.output)
+    hpath = base + ".h"
+    c, h = emit(prog, os.path.basename(hpath), src)
+    if args.emit == "h":
+        return _write(args.output, h)
+    if args.emit == "c":
+        return _write(args.output, c)
+    rc = _write(args.output, c)
+    return rc or _write(hpath, h)
+
+
+def _display(path: str) -> str:
+    rel = os.path.relpath(path)
+    return (path if rel.startswith("..") else rel).replace(os.sep, "/")
+
+
+def _write(path, text: str) -> int:
+    if path is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    try:
+        tmp = path + ".tmp"
+        with open(tmp, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except OSError as e:
+        print(f"blc: error: cannot write `{path}`: {e.strerror or e}", file=sys.stderr)
+        return EXIT_USER
+    return EXIT_OK

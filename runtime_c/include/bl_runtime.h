@@ -1,0 +1,155 @@
+/* bl_runtime.h: everything generated C may call. One header, no globals, no allocation.
+ *
+ * Integer arithmetic here is the language's, not C's: every operation on every width has one
+ * result on every target (docs/language.md, "Numbers"). Operations are done in unsigned
+ * arithmetic of the operand's width or wider, where C defines wrap-around, and converted back
+ * to the signed type without relying on implementation-defined conversions.
+ */
+#ifndef BL_RUNTIME_H
+#define BL_RUNTIME_H
+
+#include "bl_config.h"
+
+#define BL_RUNTIME_VERSION 1
+
+/* ---- signed integers: N suffix, T type, U unsigned of same width, W working unsigned -- */
+#define BL_SIGNED_OPS(N, T, U, W, BITS, TMAX)                                              \
+    BL_INLINE T bl_wrap_##N(W x) {                                                          \
+        U u = (U)x;                                                                         \
+        return u <= (U)TMAX ? (T)u : (T)(-(T)(U)(~u) - 1);                                  \
+    }                                                                                       \
+    BL_INLINE T bl_add_##N(T a, T b) { return bl_wrap_##N((W)(U)a + (W)(U)b); }             \
+    BL_INLINE T bl_sub_##N(T a, T b) { return bl_wrap_##N((W)(U)a - (W)(U)b); }             \
+    BL_INLINE T bl_mul_##N(T a, T b) { return bl_wrap_##N((W)(U)a * (W)(U)b); }             \
+    BL_INLINE T bl_neg_##N(T a) { return bl_wrap_##N((W)0 - (W)(U)a); }                     \
+    BL_INLINE T bl_div_##N(T a, T b) {                                                      \
+        if (b == 0) return 0;                                                               \
+        if (b == -1) return bl_neg_##N(a);                                                  \
+        return (T)(a / b);                                                                  \
+    }                                                                                       \
+    BL_INLINE T bl_mod_##N(T a, T b) {                                                      \
+        if (b == 0) return a;                                                               \
+        if (b == -1) return 0;                                                              \
+        return (T)(a % b);                                                                  \
+    }                                                                                       \
+    BL_INLINE T bl_shl_##N(T a, uint8_t c) {                                                \
+        return c >= BITS ? (T)0 : bl_wrap_##N((W)(U)a << c);                                \
+    }                                                                                       \
+    BL_INLINE T bl_shr_##N(T a, uint8_t c) {                                                \
+        if (c >= BITS) return a < 0 ? (T)-1 : (T)0;                                         \
+        return a < 0 ? (T)~(T)((T)~a >> c) : (T)(a >> c);                                   \
+    }                                                                                       \
+    BL_INLINE T bl_abs_##N(T a) { return a < 0 ? bl_neg_##N(a) : a; }                       \
+    BL_INLINE T bl_sat_add_##N(T a, T b) {                                                  \
+        if (b > 0 && a > (T)(TMAX - b)) return (T)TMAX;                                     \
+        if (b < 0 && a < (T)(-TMAX - 1 - b)) return (T)(-TMAX - 1);                         \
+        return (T)(a + b);                                                                  \
+    }                                                                                       \
+    BL_INLINE T bl_sat_sub_##N(T a, T b) {                                                  \
+        if (b < 0 && a > (T)(TMAX + b)) return (T)TMAX;                                     \
+        if (b > 0 && a < (T)(-TMAX - 1 + b)) return (T)(-TMAX - 1);                         \
+        return (T)(a - b);                                                                  \
+    }                                                                                       \
+    BL_INLINE T bl_f2i_##N(double x) {                                                      \
+        if (x != x) return 0;                                                               \
+        if (x >= (double)TMAX) return (T)TMAX;                                              \
+        if (x <= -(double)TMAX - 1.0) return (T)(-TMAX - 1);                                \
+        return (T)x;                                                                        \
+    }
+
+/* ---- unsigned integers --------------------------------------------------------------- */
+#define BL_UNSIGNED_OPS(N, T, W, BITS, TMAX)                                                \
+    BL_INLINE T bl_wrap_##N(W x) { return (T)x; }                                           \
+    BL_INLINE T bl_add_##N(T a, T b) { return (T)((W)a + (W)b); }                           \
+    BL_INLINE T bl_sub_##N(T a, T b) { return (T)((W)a - (W)b); }                           \
+    BL_INLINE T bl_mul_##N(T a, T b) { return (T)((W)a * (W)b); }                           \
+    BL_INLINE T bl_div_##N(T a, T b) { return b == 0 ? (T)0 : (T)(a / b); }                 \
+    BL_INLINE T bl_mod_##N(T a, T b) { return b == 0 ? a : (T)(a % b); }                    \
+    BL_INLINE T bl_shl_##N(T a, uint8_t c) { return c >= BITS ? (T)0 : (T)((W)a << c); }    \
+    BL_INLINE T bl_shr_##N(T a, uint8_t c) { return c >= BITS ? (T)0 : (T)(a >> c); }       \
+    BL_INLINE T bl_sat_add_##N(T a, T b) {                                                  \
+        T r = (T)((W)a + (W)b);                                                             \
+        return r < a ? (T)TMAX : r;                                                         \
+    }                                                                                       \
+    BL_INLINE T bl_sat_sub_##N(T a, T b) { return a < b ? (T)0 : (T)(a - b); }              \
+    BL_INLINE T bl_f2i_##N(double x) {                                                      \
+        if (x != x || x <= 0.0) return 0;                                                   \
+        if (x >= (double)TMAX) return (T)TMAX;                                              \
+        return (T)x;                                                                        \
+    }
+
+/* ---- min, max, clamp for every numeric C type ----------------------------------------- */
+#define BL_ORDER_OPS(N, T)                                                                  \
+    BL_INLINE T bl_min_##N(T a, T b) { return a < b ? a : b; }                              \
+    BL_INLINE T bl_max_##N(T a, T b) { return a > b ? a : b; }                              \
+    BL_INLINE T bl_clamp_##N(T x, T lo, T hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+BL_SIGNED_OPS(i8, int8_t, uint8_t, uint32_t, 8, 127)
+BL_SIGNED_OPS(i16, int16_t, uint16_t, uint32_t, 16, 32767)
+BL_SIGNED_OPS(i32, int32_t, uint32_t, uint32_t, 32, INT32_C(2147483647))
+BL_SIGNED_OPS(i64, int64_t, uint64_t, uint64_t, 64, INT64_C(9223372036854775807))
+BL_UNSIGNED_OPS(u8, uint8_t, uint32_t, 8, 255u)
+BL_UNSIGNED_OPS(u16, uint16_t, uint32_t, 16, 65535u)
+BL_UNSIGNED_OPS(u32, uint32_t, uint32_t, 32, UINT32_C(4294967295))
+BL_UNSIGNED_OPS(u64, uint64_t, uint64_t, 64, UINT64_C(18446744073709551615))
+BL_ORDER_OPS(i8, int8_t)
+BL_ORDER_OPS(i16, int16_t)
+BL_ORDER_OPS(i32, int32_t)
+BL_ORDER_OPS(i64, int64_t)
+BL_ORDER_OPS(u8, uint8_t)
+BL_ORDER_OPS(u16, uint16_t)
+BL_ORDER_OPS(u32, uint32_t)
+BL_ORDER_OPS(u64, uint64_t)
+BL_ORDER_OPS(f32, float)
+BL_ORDER_OPS(f64, double)
+BL_INLINE float bl_abs_f32(float a) { return a < 0.0f ? -a : a; }
+BL_INLINE double bl_abs_f64(double a) { return a < 0.0 ? -a : a; }
+
+/* ---- fixed point: storage S of 8, 16 or 32 bits; products and quotients in 32 or 64 ---- */
+BL_INLINE int32_t bl_sar_i32(int32_t x, uint8_t c) { return bl_shr_i32(x, c); }
+BL_INLINE int64_t bl_sar_i64(int64_t x, uint8_t c) { return bl_shr_i64(x, c); }
+BL_INLINE int8_t bl_fxmul_i8(int8_t a, int8_t b, uint8_t f) {
+    return bl_wrap_i8((uint32_t)bl_sar_i32((int32_t)a * (int32_t)b, f));
+}
+BL_INLINE int16_t bl_fxmul_i16(int16_t a, int16_t b, uint8_t f) {
+    return bl_wrap_i16((uint32_t)bl_sar_i32((int32_t)a * (int32_t)b, f));
+}
+BL_INLINE int32_t bl_fxmul_i32(int32_t a, int32_t b, uint8_t f) {
+    return bl_wrap_i32((uint32_t)bl_sar_i64((int64_t)a * (int64_t)b, f));
+}
+BL_INLINE int8_t bl_fxdiv_i8(int8_t a, int8_t b, uint8_t f) {
+    return b == 0 ? 0 : bl_wrap_i8((uint32_t)(((int32_t)a * ((int32_t)1 << f)) / b));
+}
+BL_INLINE int16_t bl_fxdiv_i16(int16_t a, int16_t b, uint8_t f) {
+    return b == 0 ? 0 : bl_wrap_i16((uint32_t)(((int32_t)a * ((int32_t)1 << f)) / b));
+}
+BL_INLINE int32_t bl_fxdiv_i32(int32_t a, int32_t b, uint8_t f) {
+    return b == 0 ? 0 : bl_wrap_i32((uint32_t)(uint64_t)(((int64_t)a * ((int64_t)1 << f)) / b));
+}
+
+/* ---- durations ------------------------------------------------------------------------ */
+/* A duration of v (as a 32-bit signed value) in ticks, milliseconds or seconds, as a tick
+ * count: negative durations are 0; milliseconds round up to whole ticks. */
+BL_INLINE uint32_t bl_ticks(int32_t v) { return v < 0 ? 0u : (uint32_t)v; }
+BL_INLINE uint32_t bl_ticks_ms(int32_t v, uint32_t hz) {
+    uint32_t u = bl_ticks(v);
+    return (u / 1000u) * hz + ((u % 1000u) * hz + 999u) / 1000u;
+}
+BL_INLINE uint32_t bl_ticks_s(int32_t v, uint32_t hz) { return bl_ticks(v) * hz; }
+/* A window or timer always lasts at least the tick that started it. */
+BL_INLINE uint32_t bl_at_least1(uint32_t t) { return t ? t : 1u; }
+
+/* ---- the trace hook (compiled in with -DBL_TRACE) ------------------------------------- */
+typedef struct bl_trace_event {
+    uint32_t tick;    /* tick number, from 0 */
+    uint16_t kind;    /* BL_TRACE_DELIVER, BL_TRACE_STATE, ... */
+    uint16_t what;    /* sink id (manifest "trace" table) or instance id */
+    int32_t who;      /* delivering wire index, or BL_TRACE_NODE + node id; state number */
+} bl_trace_event;
+typedef void (*bl_trace_fn)(void *user, const bl_trace_event *ev);
+
+#define BL_TRACE_DELIVER 1
+#define BL_TRACE_STATE 2
+#define BL_TRACE_NODE 0x10000
+
+#endif
