@@ -42,11 +42,11 @@ def bench(args) -> int:
         alone, loop = min(alone, mujoco_alone()), min(loop, in_loop())
 
     ep = Episode(ctrl, sc)
-    readings = ep.sensors.read(ep.d, ctrl.sensor_names)
+    readings = ep.sensors.read_vec(ep.d)
     N = 20000
     t0 = time.perf_counter()
     for _ in range(N):
-        ctrl.tick(readings)
+        ctrl.tick_vec(*readings)
     tick_us = (time.perf_counter() - t0) / N * 1e6
     raw_us = None
     if hasattr(ctrl, "_tick"):
@@ -57,7 +57,7 @@ def bench(args) -> int:
         raw_us = (time.perf_counter() - t0) / N * 1e6
     t0 = time.perf_counter()
     for _ in range(N // 4):
-        ep.sensors.read(ep.d, ctrl.sensor_names)
+        ep.sensors.read_vec(ep.d)
     read_us = (time.perf_counter() - t0) / (N // 4) * 1e6
     steps = int(round(D / ep.m.opt.timestep))
     res = {

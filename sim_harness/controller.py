@@ -14,7 +14,7 @@ import tempfile
 import numpy as np
 
 from .model import NLEGS
-from .sensors import SENSOR_SHAPES
+from .sensors import ANALOG_SLICES, SENSOR_SHAPES, SWITCH_SLICES, as_dict
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RUNTIME = os.path.join(ROOT, "runtime_c")
@@ -262,6 +262,7 @@ class CController:
                                       f"{'bool' if robot_bool else 'a number'} as in genghis.bl")
             self.sensor_names.append(name)
             self._sens.append((name, self.sensors[name], _scale(t)))
+        self._plan()
         self._act = {}
         names = {f["name"]: f for f in self.manifest["actuators"]["fields"]}
         for req in ("alpha", "beta"):
@@ -273,6 +274,50 @@ class CController:
                 raise ControllerError(f"{self.name}: actuator `{req}` must be 6 numbers, one a leg")
             self._act[req] = (self.actuators[req][0], _scale(f["type"]))
         self.extra_actuators = [n for n in names if n not in ("alpha", "beta")]
+
+    def _plan(self) -> None:
+        """Where each sensor's values go in the struct's bytes: a 16-bit integer field is written
+        straight from the analog vector and a byte field from the switch vector, in one move each;
+        any other field (a wider or fixed-point type) goes through a dict."""
+        size = self.manifest["sensors"]["size"]
+        self._u8 = self.sensors.view(np.uint8)
+        self._i16 = self._u8[:size - size % 2].view(np.int16)
+        src_a, dst_a, src_s, dst_s, slow = [], [], [], [], []
+        for f in self.manifest["sensors"]["fields"]:
+            name, t = f["name"], f["type"]
+            sk = _scalar_kind(t)
+            n = int(np.prod(_shape(t))) if _shape(t) else 1
+            width = sk.get("size", 0)
+            plain = sk["kind"] in ("int", "bool", "enum") and _scale(t) == 1.0
+            if plain and width == 2 and name in ANALOG_SLICES and f["offset"] % 2 == 0:
+                sl = ANALOG_SLICES[name]
+                src = list(range(sl.start, sl.stop)) if isinstance(sl, slice) else [sl]
+                src_a += src
+                dst_a += [f["offset"] // 2 + k for k in range(n)]
+            elif plain and width == 1 and name in SWITCH_SLICES:
+                sl = SWITCH_SLICES[name]
+                src = list(range(sl.start, sl.stop)) if isinstance(sl, slice) else [sl]
+                src_s += src
+                dst_s += [f["offset"] + k for k in range(n)]
+            else:
+                slow.append(name)
+        self._src_a, self._dst_a = np.array(src_a, dtype=np.intp), np.array(dst_a, dtype=np.intp)
+        self._src_s, self._dst_s = np.array(src_s, dtype=np.intp), np.array(dst_s, dtype=np.intp)
+        self._slow = [(n, v, sc) for (n, v, sc) in self._sens if n in slow]
+
+    def tick_vec(self, analog: np.ndarray, switches: np.ndarray):
+        """One tick from the sensors' vectors (sensors.read_vec); servo commands (0.1 degree) out."""
+        if len(self._dst_a):
+            self._i16[self._dst_a] = analog[self._src_a]
+        if len(self._dst_s):
+            self._u8[self._dst_s] = switches[self._src_s]
+        if self._slow:
+            r = as_dict(analog, switches, [n for n, _v, _s in self._slow])
+            for name, view, scale in self._slow:
+                view[...] = r[name] if scale == 1.0 else np.rint(np.asarray(r[name]) * scale)
+        self._tick(self._p_state, self._p_sens, self._p_act)
+        (a, sa), (b, sb) = self._act["alpha"], self._act["beta"]
+        return (a / sa if sa != 1.0 else a), (b / sb if sb != 1.0 else b)
 
     def reset(self) -> None:
         self._init(self._p_state)
@@ -319,3 +364,6 @@ class PyController:
         a, b = self.fn(self.t / self.tick_hz, readings)
         self.t += 1
         return np.asarray(a), np.asarray(b)
+
+    def tick_vec(self, analog, switches):
+        return self.tick(as_dict(analog, switches, self.sensor_names))

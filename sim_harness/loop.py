@@ -13,7 +13,7 @@ from . import model as model_mod
 from . import terrain as terrain_mod
 from .controller import UNIT_RAD, ControllerError
 from .model import NLEGS, ModelError, RobotSpec
-from .sensors import BELLY_FORCE, FOOT_FORCE, Noise, Sensors
+from .sensors import ANALOG_SLICES, BELLY_FORCE, FOOT_FORCE, N_ANALOG, Noise, Sensors
 
 SETTLE_S = 0.3   # physics alone with the servos at zero, before the first tick
 
@@ -41,7 +41,7 @@ class Trace:
     belly: np.ndarray       # belly contact
     alpha: np.ndarray       # commands, 0.1 degree
     beta: np.ndarray
-    force_beta: np.ndarray  # the controller's force_beta reading (if it reads it)
+    force_beta: np.ndarray  # the force_beta reading the controller was given
     terrain: object = None
     scenario: object = None
     wall_s: float = 0.0
@@ -79,6 +79,9 @@ class Episode:
         # one vector of 12 servos: alpha 0..5 then beta 0..5
         self.servo_ids = np.concatenate([self.ia, self.ib])
         self.servo_act = self.m.actuator_actadr[self.servo_ids]
+        ids, acts = self.servo_ids, self.servo_act
+        contiguous = (np.diff(ids) == 1).all() and (np.diff(acts) == 1).all()
+        self.servo_slice = (int(acts[0]), int(ids[0])) if contiguous else None
         lo_a, hi_a = self.spec.alpha_range
         lo_b, hi_b = self.spec.beta_range
         self.lo = np.array([lo_a] * NLEGS + [lo_b] * NLEGS)
@@ -103,6 +106,13 @@ class Episode:
         # setpoint speed = (command - setpoint) / tick, in rad/s; no clamp to the joint range here:
         # the setpoint (the actuator's activation) is limited to it in the model
         t *= UNIT_RAD * k
+        if self.servo_slice is not None:      # the generated model: twelve servos in a row
+            a0, c0 = self.servo_slice
+            t -= self.v_act[a0:a0 + 12] * k
+            np.maximum(t, -self.vmax, out=t)
+            np.minimum(t, self.vmax, out=t)
+            self.v_ctrl[c0:c0 + 12] = t
+            return
         t -= self.v_act[self.servo_act] * k
         np.maximum(t, -self.vmax, out=t)
         np.minimum(t, self.vmax, out=t)
@@ -111,31 +121,29 @@ class Episode:
     def run(self, duration: float, progress: bool = False, video=None) -> Trace:
         n = int(round(duration / self.tick_dt))
         m, d, ctrl, sens = self.m, self.d, self.ctrl, self.sensors
-        names = ctrl.sensor_names
         # ground truth: the whole sensordata row each tick (one copy), unpacked after the loop
         sd = self.v_sensordata
         SD = np.zeros((n, len(sd)))
         ctrl_v = self.v_ctrl
         CT = np.zeros((n, len(ctrl_v)))
         A = np.zeros((n, NLEGS), np.int16); B = np.zeros((n, NLEGS), np.int16)
-        fb = np.zeros((n, NLEGS), np.int16)
+        FB = np.zeros((n, N_ANALOG), np.int16)
         queue = collections.deque()
         bar = Progress(n, enabled=progress and duration >= 3.0)
         frames = []
         t0 = time.perf_counter()
         nstep = self.nstep
         for i in range(n):
-            r = sens.read(d, names)
+            r = sens.read_vec(d)
             if self.delay:
                 # the controller sees the reading of `delay` ticks ago (the first one until then)
                 queue.append(r)
                 r = queue[0]
                 if len(queue) > self.delay:
                     queue.popleft()
-            a, b = ctrl.tick(r)
+            a, b = ctrl.tick_vec(*r)
             A[i], B[i] = a, b
-            if "force_beta" in r:
-                fb[i] = r["force_beta"]
+            FB[i] = r[0]
             self.servo(a, b)
             mujoco.mj_step(m, d, nstep=nstep)
             SD[i] = sd
@@ -148,6 +156,7 @@ class Episode:
         ap, aq = sens.adr_pos, sens.adr_quat
         pos, quat = SD[:, ap:ap + 3], SD[:, aq:aq + 4]
         feet, belly = SD[:, sens.adr_feet] > FOOT_FORCE, SD[:, sens.adr_belly] > BELLY_FORCE
+        fb = FB[:, ANALOG_SLICES["force_beta"]]
         return Trace(ctrl.tick_hz, (np.arange(n) + 1) * self.tick_dt, pos, quat, feet, belly, A, B, fb,
                      terrain=self.terrain, scenario=self.sc, wall_s=wall, frames=frames, ctrl=CT)
 

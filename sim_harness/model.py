@@ -164,9 +164,9 @@ def robot_xml(spec: RobotSpec, spawn=(0.0, 0.0, 0.10), pitch: float = 0.0) -> st
       {legs}
       {whiskers}
     </body>"""
-    act = []
-    for i in range(NLEGS):
-        for j, kp, rng in (("alpha", spec.kp_alpha, spec.alpha_range), ("beta", spec.kp_beta, spec.beta_range)):
+    act = []   # alpha 0..5 then beta 0..5: the loop then sets all twelve as one slice
+    for j, kp, rng in (("alpha", spec.kp_alpha, spec.alpha_range), ("beta", spec.kp_beta, spec.beta_range)):
+        for i in range(NLEGS):
             # A position servo whose setpoint is the actuator's activation: ctrl is the setpoint's
             # speed, limited to the servo's, so the harness rate-limits inside mj_step.
             act.append(

@@ -5,7 +5,8 @@ Units and ranges (those of stdlib_bl/genghis.bl; a robot's 10-bit ADC gives 0..1
   The reading is the torque the servo applies (the motor current of a real servo). beta is
   positive when the leg holds the body up: a stance leg reads about +100..+300, a swing leg
   about 0. alpha is positive when the foot is pushed backwards.
-- whisker [bool; 2]: the whisker is touched or bent more than WHISKER_BEND rad from rest.
+- whisker [bool; 2]: the whisker (a thin capsule on a spring hinge) is pushed by more than
+  WHISKER_FORCE newtons: the switch at its root closes as it bends.
 - belly bool: the underside touches something with more than BELLY_FORCE newtons.
 - ir [u16; 4]: 1023 * IR_NEAR / distance, saturating at 1023 under IR_NEAR; 0 when nothing
   is within the sensor's range (RobotSpec.ir_range, 0.8 m: 64 counts at the far end).
@@ -27,7 +28,6 @@ import numpy as np
 
 from .model import NLEGS, ModelError, RobotSpec
 
-WHISKER_BEND = 0.12     # rad from the rest pose
 WHISKER_FORCE = 0.02    # N
 BELLY_FORCE = 0.5       # N
 FOOT_FORCE = 0.05       # N, ground truth: a foot in contact
@@ -60,6 +60,28 @@ SENSOR_SHAPES = {   # name -> (numpy dtype of the robot's value, count or None f
     "pyro": (np.uint16, 5), "incline": (np.int16, None),
     "cmd_speed": (np.int16, None), "cmd_turn": (np.int16, None), "cmd_gait": (np.uint8, None),
 }
+
+
+# Every sensor's value lives at a fixed place in one of two vectors, so that a tick reads them
+# all in one vectorised pass and a controller scatters them into its struct in one or two moves.
+ANALOG_SLICES = {"force_alpha": slice(0, 6), "force_beta": slice(6, 12), "ir": slice(12, 16),
+                 "pyro": slice(16, 21), "incline": 21, "cmd_speed": 22, "cmd_turn": 23}
+N_ANALOG = 24
+SWITCH_SLICES = {"whisker": slice(0, 2), "belly": 2, "cmd_gait": 3}
+
+
+def as_dict(analog: np.ndarray, switches: np.ndarray, names=None) -> dict:
+    out = {}
+    for name in (SENSOR_SHAPES if names is None else names):
+        if name in ANALOG_SLICES:
+            dt, _n = SENSOR_SHAPES[name]
+            out[name] = analog[ANALOG_SLICES[name]].astype(dt)
+        elif name in SWITCH_SLICES:
+            v = switches[SWITCH_SLICES[name]]
+            out[name] = v.astype(np.uint8) if name == "cmd_gait" else v.astype(np.bool_)
+        else:
+            raise ModelError(f"the simulated robot has no sensor `{name}`")
+    return out
 
 
 def _ids(m, obj, names):
@@ -98,95 +120,84 @@ class Sensors:
         self.adr_quat = int(_sensor_adr(m, ["torso_quat"])[0])
         wj = _ids(m, mujoco.mjtObj.mjOBJ_JOINT, [f"whisker{k}_{a}" for k in range(2) for a in ("pitch", "yaw")])
         self.qadr_whisker = m.jnt_qposadr[wj].reshape(2, 2)
-        self.whisker_rest = np.zeros((2, 2))
         self.pyro_sites = _ids(m, mujoco.mjtObj.mjOBJ_SITE, [f"pyro{k}" for k in range(5)])
         self.heat = np.array([h[:3] for h in heat_sources], dtype=float).reshape(-1, 3)
         self.heat_strength = np.array([h[3] for h in heat_sources], dtype=float)
         self.torso = int(_ids(m, mujoco.mjtObj.mjOBJ_BODY, ["torso"])[0])
         self.incline_state = None
+        self.incline_k = tick_dt / (INCLINE_TAU + tick_dt)
         self.ir_range = spec.ir_range
         self._d = None
 
-    def _views(self, d):
-        if d is not self._d:
-            self._d = d
-            self._force, self._sd, self._qpos = d.actuator_force, d.sensordata, d.qpos
-        return self._force, self._sd, self._qpos
-
     def settle(self, d: mujoco.MjData) -> None:
-        """Take the whiskers' present bend as their rest (gravity sags them a little)."""
-        self.whisker_rest = d.qpos[self.qadr_whisker].copy()
+        """Bind to the data the loop steps (after the robot settled on the ground)."""
+        self._bind(d)
 
-    # Each reader returns the robot's value for one sensor, before noise.
-    def _force_beta(self, d):
-        return -1000.0 * self._views(d)[0][self.act_beta]
+    def _bind(self, d) -> None:
+        # views into MjData, made once (each attribute access builds a new numpy view)
+        self._d = d
+        self._force, self._sd, self._qpos = d.actuator_force, d.sensordata, d.qpos
+        self._site_xpos, self._site_xmat = d.site_xpos, d.site_xmat
+        self._fidx = np.concatenate([self.act_alpha, self.act_beta])
+        self._fscale = np.array([1000.0] * NLEGS + [-1000.0] * NLEGS)
+        self._lo = np.array([-1023.0] * 12 + [0.0] * 9 + [-900.0, -32768, -32768])
+        self._hi = np.array([1023.0] * 21 + [900.0, 32767, 32767])
+        n = self.noise
+        self._sigma = np.array([n.force] * 12 + [n.ir] * 4 + [n.pyro] * 5 + [n.incline, 0, 0])
+        self._noisy = bool(self._sigma.any())
+        self._raw = np.zeros(N_ANALOG)
+        self._raw[ANALOG_SLICES["cmd_speed"]] = self.commands[0]
+        self._raw[ANALOG_SLICES["cmd_turn"]] = self.commands[1]
+        self._sw_adr = np.array(list(self.adr_whisker) + [self.adr_belly])
 
-    def _force_alpha(self, d):
-        return 1000.0 * self._views(d)[0][self.act_alpha]
+    def read_vec(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """Every sensor at once, noisy, in the robot's units: (analog as int16 in ANALOG order,
+        switches as uint8 in SWITCH order). One vectorised pass: this runs every tick."""
+        if d is not self._d:
+            self._bind(d)
+        raw, sd = self._raw, self._sd
+        # servo torques, mN m: beta's sign flipped so that holding the body up reads positive
+        np.multiply(self._force[self._fidx], self._fscale, out=raw[0:12])
+        near, far, k = IR_NEAR, self.ir_range, 1023.0 * IR_NEAR
+        raw[12:16] = [k / max(x, near) if 0.0 < x <= far else 0.0 for x in sd[self.adr_ir].tolist()]
+        if len(self.heat):
+            raw[16:21] = self._pyro_raw()
+        raw[21] = self._incline_raw(sd)
+        out = raw
+        if self._noisy:
+            out = raw + self.rng.normal(0.0, 1.0, N_ANALOG) * self._sigma
+            out[12:21] = np.where(raw[12:21] > 0, out[12:21], 0.0)   # no signal: no noise
+        out = np.rint(out)
+        np.maximum(out, self._lo, out=out)
+        np.minimum(out, self._hi, out=out)
+        analog = out.astype(np.int16)
+        w0, w1, belly = sd[self._sw_adr].tolist()
+        sw = np.array([w0 > WHISKER_FORCE, w1 > WHISKER_FORCE, belly > BELLY_FORCE, self.commands[2]],
+                      dtype=np.uint8)
+        if self.noise.switch_flip:
+            sw[:3] ^= self.rng.random(3) < self.noise.switch_flip
+        return analog, sw
 
-    def _whisker(self, d):
-        _f, sd, qpos = self._views(d)
-        bend = np.hypot(*(qpos[self.qadr_whisker] - self.whisker_rest).T)
-        return (bend > WHISKER_BEND) | (sd[self.adr_whisker] > WHISKER_FORCE)
-
-    def _belly(self, d):
-        return self._views(d)[1][self.adr_belly] > BELLY_FORCE
-
-    def _ir(self, d):
-        r = self._views(d)[1][self.adr_ir]
-        hit = (r > 0) & (r <= self.ir_range)
-        return np.where(hit, np.minimum(1023.0, 1023.0 * IR_NEAR / np.maximum(r, 1e-6)), 0.0)
-
-    def _pyro(self, d):
-        if not len(self.heat):
-            return np.zeros(5)
-        pos = d.site_xpos[self.pyro_sites]                      # 5 x 3
-        axis = d.site_xmat[self.pyro_sites][:, [2, 5, 8]]        # site z axes, 5 x 3
+    def _pyro_raw(self):
+        pos = self._site_xpos[self.pyro_sites]                   # 5 x 3
+        axis = self._site_xmat[self.pyro_sites][:, [2, 5, 8]]     # site z axes, 5 x 3
         v = self.heat[None, :, :] - pos[:, None, :]              # 5 x H x 3
         dist = np.linalg.norm(v, axis=2)
         c = np.clip(np.einsum("khc,kc->kh", v, axis) / np.maximum(dist, 1e-6), 0.0, 1.0)
         heat = self.heat_strength[None, :] * c ** 2 / (1.0 + (dist / PYRO_D0) ** 2)
-        return np.clip(1023.0 * heat.sum(axis=1), 0, 1023)
+        return 1023.0 * heat.sum(axis=1)
 
-    def _incline(self, d):
-        sd = self._views(d)[1]
-        pitch = math.degrees(math.atan2(sd[self.adr_acc], sd[self.adr_acc + 2])) * 10.0
+    def _incline_raw(self, sd):
+        a = self.adr_acc
+        pitch = math.degrees(math.atan2(sd[a], sd[a + 2])) * 10.0
         if self.incline_state is None:
             self.incline_state = pitch
-        k = self.tick_dt / (INCLINE_TAU + self.tick_dt)
-        self.incline_state += k * (pitch - self.incline_state)
+        self.incline_state += self.incline_k * (pitch - self.incline_state)
         return self.incline_state
 
-    def read(self, d: mujoco.MjData, names) -> dict:
-        """The named sensors' values, noisy, as numpy arrays or scalars of the robot's types."""
-        nz, rng, out = self.noise, self.rng, {}
-        for name in names:
-            if name == "force_beta" or name == "force_alpha":
-                v = self._force_beta(d) if name == "force_beta" else self._force_alpha(d)
-                if nz.force:
-                    v = v + rng.normal(0.0, nz.force, v.shape)
-                out[name] = np.minimum(np.maximum(np.rint(v), -1023), 1023).astype(np.int16)
-            elif name == "ir" or name == "pyro":
-                v = self._ir(d) if name == "ir" else self._pyro(d)
-                s = nz.ir if name == "ir" else nz.pyro
-                if s:
-                    v = np.where(v > 0, v + rng.normal(0.0, s, v.shape), v)
-                out[name] = np.minimum(np.maximum(np.rint(v), 0), 1023).astype(np.uint16)
-            elif name == "whisker" or name == "belly":
-                v = self._whisker(d) if name == "whisker" else np.bool_(self._belly(d))
-                if nz.switch_flip:
-                    v = v ^ (rng.random(np.shape(v)) < nz.switch_flip)
-                out[name] = np.asarray(v, dtype=np.bool_)
-            elif name == "incline":
-                v = self._incline(d)
-                if nz.incline:
-                    v += rng.normal(0.0, nz.incline)
-                out[name] = np.int16(max(-900, min(900, round(v))))
-            elif name in ("cmd_speed", "cmd_turn", "cmd_gait"):
-                out[name] = self.commands[("cmd_speed", "cmd_turn", "cmd_gait").index(name)]
-            else:
-                raise ModelError(f"the simulated robot has no sensor `{name}`")
-        return out
+    def read(self, d: mujoco.MjData, names=None) -> dict:
+        """The named sensors (all by default) as a dict of the robot's types: one tick's reading."""
+        return as_dict(*self.read_vec(d), names)
 
     def truth(self, d: mujoco.MjData) -> dict:
         """Ground truth for metrics: never an input of the controller."""
