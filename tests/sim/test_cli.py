@@ -43,3 +43,18 @@ def test_missing_program_is_a_clear_error(tmp_path):
     p = cli("--program", "controllers/nope.bl", "--out", str(tmp_path))
     assert p.returncode == 2 and "program not found: controllers/nope.bl" in p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_make_sim_command_with_tripod_bl(tmp_path):
+    from sim_harness.controller import ControllerError, find_blc
+    try:
+        find_blc()
+    except ControllerError:
+        import pytest
+        pytest.skip("blc is not installed yet")
+    p = cli("--program", "controllers/tripod.bl", "--terrain", "flat", "--seed", "0", "--duration", "4",
+            "--out", str(tmp_path))
+    assert p.returncode == 0, p.stderr
+    m = json.loads((tmp_path / "metrics.json").read_text())["metrics"]
+    assert m["forward_speed_cm_s"] > 4 and 2.6 < m["mean_legs_in_swing"] < 3.4
+    assert (tmp_path / "gait.png").exists() and (tmp_path / "trajectory.png").exists()
