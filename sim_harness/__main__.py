@@ -83,7 +83,7 @@ def run(args) -> int:
 
         from .loop import run_batch
         more = [dataclasses.replace(sc, seed=args.seed + k) for k in range(1, args.episodes)]
-        episodes += [metrics.compute(t) for t in run_batch(lambda: make_controller(args.program), more,
+        episodes += [metrics.compute(t) for t in run_batch(ctrl.clone, more,
                                                            args.duration)]
     os.makedirs(args.out, exist_ok=True)
     out = {"program": args.program, "scenario": {"terrain": sc.terrain, "terrain_params": sc.terrain_params,

@@ -191,7 +191,7 @@ class CController:
 
     def __init__(self, lib_path: str, manifest: dict, name: str = ""):
         self.name = name or manifest.get("program", "?")
-        self.manifest = manifest
+        self.manifest, self.lib_path = manifest, lib_path
         if manifest.get("manifest_version") != 1:
             raise ControllerError(f"{self.name}: manifest_version {manifest.get('manifest_version')} "
                                   "is not 1, which this harness reads")
@@ -240,6 +240,10 @@ class CController:
         self._p_act = self.actuators.ctypes.data
         self._bind()
         self.reset()
+
+    def clone(self) -> "CController":
+        """Another instance of the same program with its own state (the library is shared)."""
+        return CController(self.lib_path, self.manifest, self.name)
 
     def _bind(self) -> None:
         """Match the program's sensors and actuators to the robot's, by name and shape."""
@@ -367,3 +371,6 @@ class PyController:
 
     def tick_vec(self, analog, switches):
         return self.tick(as_dict(analog, switches, self.sensor_names))
+
+    def clone(self) -> "PyController":
+        return PyController(self.fn, self.tick_hz, self.sensor_names, self.name)

@@ -199,3 +199,21 @@ def test_beta_force_tells_stance_from_swing_in_a_slow_tripod():
     tr = Episode(PyController(pygaits.tripod(3.0), 100, ["force_beta"])).run(6.0)
     fb, feet = tr.force_beta[100:], tr.feet[100:]
     assert ((fb > 50) == feet).mean() > 0.95
+
+
+def test_sensor_latency_delays_what_the_controller_sees():
+    def recorder():
+        seen = []
+        gait = pygaits.tripod(1.0)
+
+        def fn(t, r):
+            seen.append(r["force_beta"].copy())
+            return gait(t, r)
+        return PyController(fn, 100, ["force_beta"]), seen
+
+    (c0, s0), (c3, s3) = recorder(), recorder()
+    Episode(c0, Scenario()).run(1.0)
+    Episode(c3, Scenario(latency_ms=30)).run(1.0)
+    s0, s3 = np.array(s0), np.array(s3)
+    assert np.array_equal(s3[3:], s0[:-3])       # open loop: the same readings, three ticks late
+    assert not np.array_equal(s3, s0)

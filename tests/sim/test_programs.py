@@ -46,7 +46,8 @@ def test_tripod_bl_walks_with_a_tripod_gait():
 
 def test_tripod_bl_is_deterministic_and_instances_are_independent():
     sc = Scenario("rough", {"h": 0.015}, seed=2, noise=1.0, latency_ms=20)
-    a, b = prog("tripod.bl"), prog("tripod.bl")
+    a = prog("tripod.bl")
+    b = a.clone()
     ea, eb = Episode(a, sc), Episode(b, sc)
     ra, rb = ea.run(1.0), eb.run(1.0)        # two controllers alive in one process
     assert np.array_equal(ra.pos, rb.pos) and np.array_equal(ra.alpha, rb.alpha)
