@@ -117,26 +117,40 @@ def run(args) -> int:
 
 
 def view(argv) -> int:
-    """The interactive MuJoCo viewer on a terrain, the robot standing (needs a display)."""
+    """The interactive MuJoCo viewer: the program walking in real time (needs a display)."""
     p = argparse.ArgumentParser(prog="python -m sim_harness view")
+    p.add_argument("--program", default="controllers/tripod.bl")
     p.add_argument("--terrain", default="flat")
     p.add_argument("--terrain-params", default="")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--noise", type=float, default=0.0)
     args = p.parse_args(argv)
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         print("error: the viewer needs a display (DISPLAY is not set); use --video for a recording",
               file=sys.stderr)
         return 2
+    import time
+
     import mujoco.viewer
-    from .model import ModelError, load
-    from .terrain import make, parse_params
+
+    from .controller import ControllerError
+    from .loop import Episode, Scenario
+    from .model import ModelError
+    from .terrain import parse_params
     try:
-        _t, built = make(args.terrain, args.seed, **parse_params(args.terrain_params))
-        m = load(built)
-    except ModelError as e:
+        ctrl = make_controller(args.program)
+        ep = Episode(ctrl, Scenario(args.terrain, parse_params(args.terrain_params), args.seed, args.noise))
+    except (ModelError, ControllerError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    mujoco.viewer.launch(m)
+    with mujoco.viewer.launch_passive(ep.m, ep.d) as v:
+        t0 = time.perf_counter()
+        while v.is_running():
+            ep.run(ep.tick_dt)                      # one tick
+            v.sync()
+            lag = ep.d.time - (time.perf_counter() - t0)
+            if lag > 0:
+                time.sleep(lag)
     return 0
 
 

@@ -6,7 +6,6 @@ import json
 import time
 
 import mujoco
-import numpy as np
 
 from .loop import Episode, Scenario
 

@@ -82,10 +82,6 @@ class Episode:
         ids, acts = self.servo_ids, self.servo_act
         contiguous = (np.diff(ids) == 1).all() and (np.diff(acts) == 1).all()
         self.servo_slice = (int(acts[0]), int(ids[0])) if contiguous else None
-        lo_a, hi_a = self.spec.alpha_range
-        lo_b, hi_b = self.spec.beta_range
-        self.lo = np.array([lo_a] * NLEGS + [lo_b] * NLEGS)
-        self.hi = np.array([hi_a] * NLEGS + [hi_b] * NLEGS)
         self.vmax = self.spec.servo_speed
         self.cmd = np.zeros(2 * NLEGS)
         self._settle()
