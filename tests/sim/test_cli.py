@@ -58,3 +58,14 @@ def test_make_sim_command_with_tripod_bl(tmp_path):
     m = json.loads((tmp_path / "metrics.json").read_text())["metrics"]
     assert m["forward_speed_cm_s"] > 4 and 2.6 < m["mean_legs_in_swing"] < 3.4
     assert (tmp_path / "gait.png").exists() and (tmp_path / "trajectory.png").exists()
+
+
+def test_video_renders_offscreen(tmp_path):
+    p = cli("--program", "py:tripod", "--duration", "0.4", "--out", str(tmp_path), "--video")
+    if p.returncode == 2 and "cannot render offscreen" in p.stderr:
+        import pytest
+        pytest.skip("no offscreen GL here: " + p.stderr.strip())
+    assert p.returncode == 0, p.stderr
+    from PIL import Image
+    im = Image.open(tmp_path / "video.gif")
+    assert im.n_frames >= 9 and im.size == (480, 360)
