@@ -61,7 +61,9 @@ def check_program(units: list, rep, root_name: str) -> ir.Program:
         init = zero_value(t) if a.init is None else d.guard(d.value_of, a.init, t,
                                                              "initial value of an actuator")
         safe = None if a.safe is None else d.guard(d.value_of, a.safe, t, "safe value")
-        res = _resolve(d, a.resolve, t)
+        # an array actuator is resolved element by element when its elements are wired
+        res = _resolve(d, a.resolve, t.elem if isinstance(t, ArrayT) and a.resolve
+                       and a.resolve[0] not in ("first", "last") else t)
         actuators.append((name, t, init, safe, res, a.span))
     for mi in d.modules.values():
         for mv in mi.vars.values():

@@ -260,6 +260,16 @@ class _NetChecker:
         for x in sink.inbound:
             groups.setdefault(x.priority, []).append(x)
         if sink.resolve:
+            from ..types import is_numeric
+            ok = {"max": is_numeric, "min": is_numeric, "sum": is_numeric,
+                  "or": lambda t: t == BOOL, "and": lambda t: t == BOOL}.get(
+                      sink.resolve, lambda t: True)(sink.ty)
+            if not ok and sink.inbound:
+                self.rep.error("BL0306", f"`resolve {sink.resolve}` cannot combine the "
+                               f"`{sink.ty}` messages reaching `{sink.text()}`",
+                               sink.inbound[0].span,
+                               notes=["wire the actuator element by element, or resolve "
+                                      "with `first` or `last`"])
             return
         for prio, xs in groups.items():
             if len(xs) > 1:
