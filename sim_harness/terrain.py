@@ -37,11 +37,11 @@ def _leg_track(spec: RobotSpec, leg: int) -> tuple:
     return spec.foot_xy(leg)
 
 
-def flat(spec, rng, **_):
+def flat(spec, rng):
     return Terrain("flat", {}, xml=FLOOR.format(s=20, x=0, y=0, z=0))
 
 
-def obstacle(spec, rng, h=0.04, leg=0, ahead=0.06, size=0.05, **_):
+def obstacle(spec, rng, h=0.04, leg=0, ahead=0.06, size=0.05):
     """A block of height h in the track of one leg, `ahead` metres in front of its foot."""
     fx, fy = _leg_track(spec, leg)
     cx, hx = fx + ahead + size / 2, size / 2
@@ -51,7 +51,7 @@ def obstacle(spec, rng, h=0.04, leg=0, ahead=0.06, size=0.05, **_):
     return t
 
 
-def rock(spec, rng, h=0.06, size=0.08, x=0.0, y=0.0, **_):
+def rock(spec, rng, h=0.06, size=0.08, x=0.0, y=0.0):
     """A block of height h under the body (the belly clears 8 cm with the legs vertical)."""
     t = Terrain("rock", dict(h=h, size=size, x=x, y=y))
     r = size / 2
@@ -60,7 +60,7 @@ def rock(spec, rng, h=0.06, size=0.08, x=0.0, y=0.0, **_):
     return t
 
 
-def hole(spec, rng, d=0.05, leg=0, ahead=0.0, size=0.06, **_):
+def hole(spec, rng, d=0.05, leg=0, ahead=0.0, size=0.06):
     """A square hole of depth d under one leg's foot (ahead=0) or ahead of it: boxes around it."""
     fx, fy = _leg_track(spec, leg)
     cx, cy, r, R = fx + ahead, fy, size / 2, 10.0
@@ -78,7 +78,7 @@ def hole(spec, rng, d=0.05, leg=0, ahead=0.0, size=0.06, **_):
     return t
 
 
-def step_up(spec, rng, h=0.04, at=0.30, **_):
+def step_up(spec, rng, h=0.04, at=0.30):
     """A step of height h across the path, its edge `at` metres ahead of the body's centre."""
     t = Terrain("step_up", dict(h=h, at=at))
     t.xml = FLOOR.format(s=20, x=0, y=0, z=0) + _box("step", at + 5, 0, h / 2, 5, 5, h / 2)
@@ -86,7 +86,7 @@ def step_up(spec, rng, h=0.04, at=0.30, **_):
     return t
 
 
-def step_down(spec, rng, h=0.04, at=0.30, **_):
+def step_down(spec, rng, h=0.04, at=0.30):
     """A cliff of height h: the robot starts on a platform whose edge is `at` metres ahead."""
     t = Terrain("step_down", dict(h=h, at=at))
     t.xml = FLOOR.format(s=20, x=0, y=0, z=-h) + _box("platform", at - 5, 0, -h / 2, 5, 5, h / 2)
@@ -94,7 +94,7 @@ def step_down(spec, rng, h=0.04, at=0.30, **_):
     return t
 
 
-def slope(spec, rng, a=10.0, **_):
+def slope(spec, rng, a=10.0):
     """A plane inclined by a degrees, rising ahead when a > 0; the robot starts on it."""
     t = Terrain("slope", dict(a=a))
     p = math.radians(a)
@@ -104,7 +104,7 @@ def slope(spec, rng, a=10.0, **_):
     return t
 
 
-def wall(spec, rng, dist=0.30, angle=0.0, **_):
+def wall(spec, rng, dist=0.30, angle=0.0):
     """A wall `dist` metres ahead of the front of the body, turned by `angle` degrees about z."""
     t = Terrain("wall", dict(dist=dist, angle=angle))
     x = spec.body_size[0] / 2 + dist + 0.05
@@ -116,7 +116,7 @@ def wall(spec, rng, dist=0.30, angle=0.0, **_):
     return t
 
 
-def field_(spec, rng, h=0.04, n=40, extent=2.0, clear=0.35, **_):
+def field_(spec, rng, h=0.04, n=40, extent=2.0, clear=0.35):
     """n random blocks up to h high in [-clear, extent] ahead, none within `clear` of the start."""
     t = Terrain("field", dict(h=h, n=n, extent=extent, clear=clear))
     geoms = [FLOOR.format(s=20, x=0, y=0, z=0)]
@@ -135,7 +135,7 @@ def field_(spec, rng, h=0.04, n=40, extent=2.0, clear=0.35, **_):
     return t
 
 
-def rough(spec, rng, h=0.02, size=3.0, n=121, scale=0.15, **_):
+def rough(spec, rng, h=0.02, size=3.0, n=121, scale=0.15):
     """Random smooth bumps up to h, a heightfield size x size metres around the start."""
     t = Terrain("rough", dict(h=h, size=size, n=n, scale=scale))
     noise = rng.standard_normal((n, n))
@@ -173,8 +173,11 @@ def make(name: str, seed: int = 0, spec: RobotSpec | None = None, heat=(), **par
     rng = np.random.default_rng(seed)
     try:
         t = TERRAINS[name](spec, rng, **params)
-    except TypeError as e:
-        raise ModelError(f"bad parameters for terrain `{name}`: {e}") from None
+    except TypeError:
+        import inspect
+        known = [p for p in inspect.signature(TERRAINS[name]).parameters if p not in ("spec", "rng")]
+        raise ModelError(f"bad parameters for terrain `{name}`: {', '.join(sorted(params)) or 'none'}; "
+                         f"it takes {', '.join(known) or 'none'}") from None
     t.heat_sources = [tuple(float(v) for v in h) for h in heat]
     heat_xml = "".join(
         f'<site name="heat{k}" pos="{x:.6g} {y:.6g} {z:.6g}" size="0.03" rgba="1 0.4 0.1 1"/>'

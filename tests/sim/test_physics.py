@@ -217,3 +217,8 @@ def test_sensor_latency_delays_what_the_controller_sees():
     s0, s3 = np.array(s0), np.array(s3)
     assert np.array_equal(s3[3:], s0[:-3])       # open loop: the same readings, three ticks late
     assert not np.array_equal(s3, s0)
+
+
+def test_unknown_terrain_parameter_is_a_clear_error():
+    with pytest.raises(ModelError, match="bad parameters for terrain `wall`: foo; it takes dist, angle"):
+        Episode(hold([0] * 6, [0] * 6), Scenario("wall", {"foo": 1}))
