@@ -158,7 +158,8 @@ def robot_xml(spec: RobotSpec, spawn=(0.0, 0.0, 0.10), pitch: float = 0.0) -> st
       <freejoint name="root"/>
       <geom name="torso" type="box" size="{_v(L / 2, W / 2, H / 2)}" mass="{spec.body_mass}" rgba="0.35 0.45 0.6 1"/>
       <site name="imu" pos="0 0 0" size="0.005"/>
-      <site name="belly" type="box" pos="{_v(0, 0, -H / 2)}" size="{_v(L / 2 + 0.002, W / 2 + 0.002, 0.006)}" rgba="0 0 0 0"/>
+      <!-- the belly switch covers the underside short of the edges, so pushing a wall is not belly -->
+      <site name="belly" type="box" pos="{_v(0, 0, -H / 2)}" size="{_v(L / 2 - 0.01, W / 2 - 0.005, 0.006)}" rgba="0 0 0 0"/>
       {_ir_sites(spec)}
       {_pyro_sites(spec)}
       {legs}
