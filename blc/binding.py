@@ -125,6 +125,15 @@ def compile_to_library(bl_path: str, workdir: str | None = None, cc: str = "gcc"
     return str(lib), man, str(c_path)
 
 
+class TraceEvent(ctypes.Structure):
+    _fields_ = [("tick", ctypes.c_uint32), ("kind", ctypes.c_uint16), ("what", ctypes.c_uint16),
+                ("who", ctypes.c_int32)]
+
+
+TRACE_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.POINTER(TraceEvent))
+TRACE_NODE = 0x10000
+
+
 class Controller:
     """One instance of a compiled program; tick it with sensor values, read its actuators."""
 
@@ -156,6 +165,33 @@ class Controller:
 
     def init(self):
         self._init(ctypes.addressof(self._state))
+
+    def trace(self) -> list:
+        """Start recording the trace hook's events (the library must be built with BL_TRACE);
+        returns the list they are appended to, decoded with the manifest's trace table."""
+        events: list = []
+        sinks = self.man["trace"]["sinks"]
+        insts = {i["id"]: i for i in self.man["trace"]["instances"]}
+
+        def on_event(_user, ev):
+            e = ev.contents
+            if e.kind == 1:
+                sink = sinks[e.what]
+                if e.who >= TRACE_NODE:
+                    node = next(n for n in sink["nodes"] if n["id"] == e.who - TRACE_NODE)
+                    src = f"{node['kind']} by {node['by']}"
+                else:
+                    src = sink["from"][e.who] if e.who >= 0 else "?"
+                events.append((e.tick, "deliver", sink["sink"], src))
+            elif e.kind == 2:
+                inst = insts[e.what]
+                events.append((e.tick, "state", inst["instance"], inst["states"][e.who]))
+
+        self._trace_cb = TRACE_FN(on_event)  # keep a reference for the library's lifetime
+        fn = getattr(self.lib, self.man["c"]["set_trace"])
+        fn.argtypes = [ctypes.c_void_p, TRACE_FN, ctypes.c_void_p]
+        fn(ctypes.addressof(self._state), self._trace_cb, None)
+        return events
 
     @property
     def params(self):
@@ -190,6 +226,8 @@ class Controller:
         return [self.tick(**sensors) for _ in range(n)]
 
 
-def load(bl_path: str, workdir: str | None = None, cc: str = "gcc", include=()) -> Controller:
-    lib, man, _c = compile_to_library(bl_path, workdir, cc, include)
+def load(bl_path: str, workdir: str | None = None, cc: str = "gcc", include=(),
+         trace: bool = False) -> Controller:
+    lib, man, _c = compile_to_library(bl_path, workdir, cc, include,
+                                      cflags=["-DBL_TRACE"] if trace else [])
     return Controller(lib, man)

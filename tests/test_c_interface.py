@@ -103,3 +103,16 @@ def test_readme_example_runs(tmp_path):
     # runs in ticks 0, 25, 50, 75, 100 and toggles lit to true, false, true, false, true; it
     # sends lit && hold, which is true only in tick 50. The led holds each message.
     assert outs == [False] * 50 + [True] * 25 + [False] * 45
+
+
+def test_trace_hook_reports_deliveries_and_states(tmp_path):
+    c = load(str(GOLDEN / "machine.bl"), str(tmp_path), trace=True)
+    events = c.trace()
+    c.tick(touch=0, go=False)
+    c.tick(touch=0, go=True)       # Stand -> Lift at tick 1
+    c.tick(touch=0, go=False)
+    assert (0, "state", "Step", "Stand") in events
+    assert (1, "state", "Step", "Lift") in events
+    assert (1, "deliver", "Step.go", "go") in events
+    assert (2, "deliver", "beta", "Step.beta") in events   # Lift sends beta every tick
+    assert c.outputs()["beta"] == 600
