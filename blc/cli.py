@@ -20,7 +20,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _args(argv):
-    ap = _Parser(prog="blc", description="Compile a Behavior Language program to portable C.")
+    ap = _Parser(prog="blc", description="Compile a Behavior Language program to portable C.",
+                 epilog="subcommands: " + ", ".join(f"blc {k} ..." for k in SUBCOMMANDS))
     ap.add_argument("input", nargs="?", help="the root .bl file")
     ap.add_argument("-o", "--output", help="output .c file (its .h is written beside it); "
                     "for --emit other than c, the file to write (default: standard output)")
@@ -29,6 +30,8 @@ def _args(argv):
     ap.add_argument("--emit", choices=["c", "h", "ir", "ast", "manifest"], default=None,
                     help="what to write (default: c and h when -o is given)")
     ap.add_argument("--check", action="store_true", help="report diagnostics only")
+    ap.add_argument("--manifest", metavar="FILE",
+                    help="also write the manifest (JSON) to FILE")
     ap.add_argument("-Werror", dest="werror", action="store_true",
                     help="treat warnings as errors")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of compiler bugs")
@@ -36,8 +39,29 @@ def _args(argv):
     return ap.parse_args(argv)
 
 
+# `blc SUBCOMMAND ...`: each lives in its own module, with a main(argv) -> exit code
+SUBCOMMANDS = {"graph": "blc.graph", "fmt": "blc.fmt", "explain": "blc.explain",
+               "lsp": "blc.lsp"}
+
+
 def main(argv=None) -> int:
-    args = _args(sys.argv[1:] if argv is None else argv)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in SUBCOMMANDS:
+        import importlib
+        try:
+            mod = importlib.import_module(SUBCOMMANDS[argv[0]])
+        except ImportError as e:
+            print(f"blc: error: `blc {argv[0]}` is not available: {e}", file=sys.stderr)
+            return EXIT_USAGE
+        try:
+            return mod.main(argv[1:])
+        except Exception:
+            print(f"bug: blc {argv[0]} crashed; please report this with the input file",
+                  file=sys.stderr)
+            if "--debug" in argv:
+                traceback.print_exc()
+            return EXIT_BUG
+    args = _args(argv)
     if args.input is None:
         print("blc: error: no input file (try `blc --help`)", file=sys.stderr)
         return EXIT_USAGE
@@ -74,6 +98,11 @@ def _run(args) -> int:
     if args.check:
         return EXIT_OK
     src = _display(args.input)
+    if args.manifest:
+        from .manifest import manifest
+        rc = _write(args.manifest, json.dumps(manifest(prog), indent=2, sort_keys=True) + "\n")
+        if rc:
+            return rc
     if args.emit == "ir":
         from .ir import dump
         return _write(args.output, dump(prog))

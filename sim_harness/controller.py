@@ -152,10 +152,11 @@ def compile_program(bl_path: str) -> tuple[str, dict]:
     with tempfile.TemporaryDirectory(prefix="blc-sim-") as tmp:
         stem = os.path.splitext(os.path.basename(bl_path))[0]
         c_path = os.path.join(tmp, f"{stem}.c")
-        _run(blc + [bl_abs, "-o", c_path], f"blc {bl_path}")
-        text = _run(blc + [bl_abs, "--emit", "manifest"], f"blc --emit manifest {bl_path}")
+        m_path = os.path.join(tmp, "manifest.json")
+        _run(blc + [bl_abs, "-o", c_path, "--manifest", m_path], f"blc {bl_path}")
         try:
-            manifest = json.loads(text)
+            with open(m_path) as f:
+                manifest = json.load(f)
         except ValueError as e:
             raise ControllerError(f"blc --emit manifest {bl_path} printed no JSON: {e}") from None
         # blc names its outputs after the program, which may differ from the file's stem
