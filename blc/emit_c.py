@@ -358,7 +358,7 @@ class Emitter:
                     for n, t, init, safe, *_ in p.actuators]
         modules = []
         for m in p.modules:
-            modules.append({"name": m.name, "c": f"{P}_mod_{m.name}",
+            modules.append({"name": m.name, "c": f"{P}_m_{m.name}",
                             "fields": [self.decl(v.ty, v.name) for v in m.vars]})
         insts = [self.inst_struct(b) for b in p.behaviors]
         state = [f"{P}_params params;", f"{P}_sensors in;", f"{P}_actuators out;",
@@ -370,10 +370,10 @@ class Emitter:
         if p.node_count:
             state.append(f"uint32_t win[{p.node_count}];")
         for m in p.modules:
-            state.append(f"{P}_mod_{m.name} m_{m.name};")
+            state.append(f"{P}_m_{m.name} m_{m.name};")
         for b in p.behaviors:
             arr = f"[{b.count}]" if b.replicated else ""
-            state.append(f"{P}_{b.name} b_{b.name}{arr};")
+            state.append(f"{P}_b_{b.name} b_{b.name}{arr};")
         functions = [self.function(f) for f in p.functions]
         runs = [self.run_fn(b) for b in p.behaviors]
         inits = [self.inst_init(b) for b in p.behaviors]
@@ -414,7 +414,7 @@ class Emitter:
             f.append("uint32_t ticks;")
         if not f:
             f.append("uint8_t unused_;")
-        return {"c": f"{self.P}_{b.name}", "name": b.name, "line": b.span.line, "fields": f}
+        return {"c": f"{self.P}_b_{b.name}", "name": b.name, "line": b.span.line, "fields": f}
 
     def function(self, f: ir.Function) -> dict:
         ret = "void" if f.ret.name == "void" else self.ctype(f.ret)
@@ -448,7 +448,7 @@ class Emitter:
                 head = "{"
             body += ["    " + head] + inner + ["    }"]
         enter = self.enter_fn(b) if b.machine else None
-        sig = f"static void {P}_{b.name}_run({P}_state *s, {P}_{b.name} *self, uint8_t index)"
+        sig = f"static void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, uint8_t index)"
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
 
     def rule_title(self, r: ir.Rule) -> str:
@@ -472,7 +472,7 @@ class Emitter:
             body += self.stmts(st.entry, "        ", {})
             body.append("        break;")
         body += ["    default:", "        break;", "    }"]
-        sig = (f"static void {P}_{b.name}_enter({P}_state *s, {P}_{b.name} *self, "
+        sig = (f"static void {P}_b_{b.name}_enter({P}_state *s, {P}_b_{b.name} *self, "
                f"uint8_t index, uint8_t st)")
         return {"sig": sig, "body": body}
 
@@ -485,7 +485,7 @@ class Emitter:
 
     def machine(self, b: ir.Behavior, ind) -> list[str]:
         P = self.P
-        enter = f"{P}_{b.name}_enter(s, self, index, "
+        enter = f"{P}_b_{b.name}_enter(s, self, index, "
         out = [f"{ind}if (!self->m_started) {{", f"{ind}    self->m_started = 1;",
                f"{ind}    {enter}0);",
                f"{ind}}} else if (self->m_time != UINT32_C(0xFFFFFFFF)) {{",
@@ -536,7 +536,7 @@ class Emitter:
             body.append("    self->ticks = 0u;")
         if not body:
             body.append("    self->unused_ = 0;")
-        sig = f"static void {self.P}_{b.name}_init({self.P}_{b.name} *self)"
+        sig = f"static void {self.P}_b_{b.name}_init({self.P}_b_{b.name} *self)"
         return {"sig": sig, "body": body}
 
     def inst_ref(self, name: str, index) -> str:
@@ -554,12 +554,12 @@ class Emitter:
         for bn in m.behaviors:
             b = self.behs[bn]
             for i in self.instances_of(b):
-                body.append(f"    {self.P}_{bn}_init(&{self.inst_ref(bn, i)});")
+                body.append(f"    {self.P}_b_{bn}_init(&{self.inst_ref(bn, i)});")
         for node in self.nodes_of_module(m):
             body.append(f"    s->win[{node.id}] = 0u;")
         if not body:
             body.append("    (void)s;")
-        return {"name": m.name, "sig": f"static void {self.P}_mod_{m.name}_init({self.P}_state *s)",
+        return {"name": m.name, "sig": f"static void {self.P}_m_{m.name}_init({self.P}_state *s)",
                 "body": body}
 
     def nodes_of_module(self, m: ir.Module):
@@ -583,12 +583,12 @@ class Emitter:
         for k, m in enumerate(p.modules):
             L += [f"    s->mod_active[{k}] = {1 if m.active else 0}; /* {m.name} */",
                   f"    s->mod_on[{k}] = 0;", f"    s->mod_off[{k}] = 0;",
-                  f"    {P}_mod_{m.name}_init(s);"]
+                  f"    {P}_m_{m.name}_init(s);"]
             in_module.update(m.behaviors)
         for b in p.behaviors:
             if b.name not in in_module:
                 for i in self.instances_of(b):
-                    L.append(f"    {P}_{b.name}_init(&{self.inst_ref(b.name, i)});")
+                    L.append(f"    {P}_b_{b.name}_init(&{self.inst_ref(b.name, i)});")
         L += ["#ifdef BL_TRACE", "    s->trace = 0;", "    s->trace_user = 0;", "#endif"]
         return L
 
@@ -710,7 +710,7 @@ class Emitter:
             mod = mod_of[b.name]
             cond = f"s->mod_active[{self.mod_index[mod]}]" if mod else "1"
             L.append(f"    if ({cond}) {{ /* {label} ({self.src}:{b.span.line}) */")
-            L.append(f"        {P}_{b.name} *self = &{ref};")
+            L.append(f"        {P}_b_{b.name} *self = &{ref};")
             for x in b.inputs:
                 sink = p.in_sinks[(b.name, inst.index, x.name)]
                 if not sink.inbound and not sink.nodes:
@@ -719,7 +719,7 @@ class Emitter:
                 L += self.deliver(sink, f"self->i_{x.name}", f"self->f_{x.name}",
                                   ids[id(sink)], "        ")
             idx = "0" if inst.index is None else str(inst.index)
-            L.append(f"        {P}_{b.name}_run(s, self, {idx});")
+            L.append(f"        {P}_b_{b.name}_run(s, self, {idx});")
             for x in b.outputs:
                 sink = p.out_sinks.get((b.name, inst.index, x.name))
                 if sink is not None:
@@ -743,7 +743,7 @@ class Emitter:
                 continue
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
             for i in self.instances_of(b):
-                L.append(f"    if ({cond}) {{ {P}_{b.name} *self = &{self.inst_ref(b.name, i)};")
+                L.append(f"    if ({cond}) {{ {P}_b_{b.name} *self = &{self.inst_ref(b.name, i)};")
                 L += ["        " + x for x in lines]
                 L.append("    }")
         L.append("    /* 6. delayed wires see this tick's messages next tick */")
@@ -761,7 +761,7 @@ class Emitter:
             L.append(f"    else if (s->mod_on[{k}] && !s->mod_active[{k}]) {{")
             L.append(f"        s->mod_active[{k}] = 1;")
             if m.reset:
-                L.append(f"        {P}_mod_{m.name}_init(s);")
+                L.append(f"        {P}_m_{m.name}_init(s);")
             L.append("    }")
             L.append(f"    s->mod_on[{k}] = 0;")
             L.append(f"    s->mod_off[{k}] = 0;")

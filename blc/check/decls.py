@@ -10,6 +10,14 @@ from .code import Bad, CodeChecker, Scope
 from .consteval import NotConst, evaluate
 
 
+C_KEYWORDS = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto "
+    "if inline int long register restrict return short signed sizeof static struct switch "
+    "typedef union unsigned void volatile while _Bool _Complex _Imaginary".split())
+GENERATED = frozenset("params sensors actuators state".split())
+GENERATED_PREFIXES = ("b_", "m_", "arr_", "k_", "fn_")
+
+
 @dataclass
 class BehaviorInfo:
     name: str
@@ -81,8 +89,22 @@ class Declarations:
         if name in BUILTIN_TYPES or fixed_type(name) is not None:
             self.rep.error("BL0102", f"`{name}` is a built-in type name", node.span)
             return False
+        if not self.c_safe(name, kind, node.span):
+            return False
         self.where[name] = (kind, node)
         table[name] = node if value is None else value
+        return True
+
+    def c_safe(self, name: str, kind: str, span) -> bool:
+        """Names that appear verbatim in the generated C must not clash with C or with it."""
+        if name in C_KEYWORDS:
+            self.rep.error("BL0104", f"`{name}` is a keyword of C, where this {kind} appears "
+                           "by name; choose another name", span)
+            return False
+        if kind == "type" and (name in GENERATED or name.startswith(GENERATED_PREFIXES)):
+            self.rep.error("BL0104", f"type name `{name}` would clash with a name blc "
+                           "generates in C; choose another name", span)
+            return False
         return True
 
     def collect(self, unit: A.Unit):
@@ -105,6 +127,7 @@ class Declarations:
                 mi = ModuleInfo(it.name, it)
                 if self.declare("module", it.name, it, self.modules, mi):
                     for v in it.vars:
+                        self.c_safe(v.name, "module variable", v.span)
                         if v.name in mi.vars:
                             self.rep.error("BL0102", f"module variable `{v.name}` is defined "
                                            "more than once", v.span)
@@ -170,6 +193,9 @@ class Declarations:
             else:
                 fields, seen = [], set()
                 for fname, fty, sp in decl.fields:
+                    if fname in C_KEYWORDS:
+                        self.code.err("BL0104", f"`{fname}` is a keyword of C, where this "
+                                      "field appears by name; choose another name", sp)
                     if fname in seen:
                         self.code.err("BL0102", f"field `{fname}` is defined twice", sp)
                     seen.add(fname)

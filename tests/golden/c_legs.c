@@ -23,7 +23,7 @@ static int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo,
     return l_x;
 }
 
-static void legs_Leg_init(legs_Leg *self)
+static void legs_b_Leg_init(legs_b_Leg *self)
 {
     self->i_load = 0;
     self->f_load = 0;
@@ -44,7 +44,7 @@ static void legs_Leg_init(legs_Leg *self)
     self->m_time = 0u;
 }
 
-static void legs_Avg_init(legs_Avg *self)
+static void legs_b_Avg_init(legs_b_Avg *self)
 {
     self->i_fb = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
     self->f_fb = 0;
@@ -53,15 +53,15 @@ static void legs_Avg_init(legs_Avg *self)
 }
 
 /* module Bal: its variables, its behaviors and the windows on their ports */
-static void legs_mod_Bal_init(legs_state *s)
+static void legs_m_Bal_init(legs_state *s)
 {
     s->m_Bal.cur.avg = INT32_C(0);
     s->m_Bal.prev.avg = INT32_C(0);
-    legs_Avg_init(&s->b_Avg);
+    legs_b_Avg_init(&s->b_Avg);
 }
 
 /* behavior Leg: entering a state of its machine */
-static void legs_Leg_enter(legs_state *s, legs_Leg *self, uint8_t index, uint8_t st)
+static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uint8_t st)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)prm; (void)index;
@@ -82,7 +82,7 @@ static void legs_Leg_enter(legs_state *s, legs_Leg *self, uint8_t index, uint8_t
 }
 
 /* behavior Leg (tests/golden/c_legs.bl:18): its rules, in source order */
-static void legs_Leg_run(legs_state *s, legs_Leg *self, uint8_t index)
+static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)prm; (void)index;
@@ -107,7 +107,7 @@ static void legs_Leg_run(legs_state *s, legs_Leg *self, uint8_t index)
     /* machine (tests/golden/c_legs.bl:29) */
     if (!self->m_started) {
         self->m_started = 1;
-        legs_Leg_enter(s, self, index, 0);
+        legs_b_Leg_enter(s, self, index, 0);
     } else if (self->m_time != UINT32_C(0xFFFFFFFF)) {
         self->m_time++;
     }
@@ -115,13 +115,13 @@ static void legs_Leg_run(legs_state *s, legs_Leg *self, uint8_t index)
     case 0: /* Down (tests/golden/c_legs.bl:30) */
         if (self->i_token) {
             self->t_t = bl_at_least1(UINT32_C(10));
-            legs_Leg_enter(s, self, index, 1); /* -> Up */
+            legs_b_Leg_enter(s, self, index, 1); /* -> Up */
         }
         break;
     case 1: /* Up (tests/golden/c_legs.bl:31) */
         if (self->m_time >= bl_at_least1(bl_ticks_ms(prm->hold_ms, 100u))) {
             self->v_phase = (legs_Phase)0;
-            legs_Leg_enter(s, self, index, 0); /* -> Down */
+            legs_b_Leg_enter(s, self, index, 0); /* -> Down */
         }
         break;
     default:
@@ -130,7 +130,7 @@ static void legs_Leg_run(legs_state *s, legs_Leg *self, uint8_t index)
 }
 
 /* behavior Avg (tests/golden/c_legs.bl:37): its rules, in source order */
-static void legs_Avg_run(legs_state *s, legs_Avg *self, uint8_t index)
+static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)prm; (void)index;
@@ -190,13 +190,13 @@ void legs_init(legs_state *s)
     s->mod_active[0] = 1; /* Bal */
     s->mod_on[0] = 0;
     s->mod_off[0] = 0;
-    legs_mod_Bal_init(s);
-    legs_Leg_init(&s->b_Leg[0]);
-    legs_Leg_init(&s->b_Leg[1]);
-    legs_Leg_init(&s->b_Leg[2]);
-    legs_Leg_init(&s->b_Leg[3]);
-    legs_Leg_init(&s->b_Leg[4]);
-    legs_Leg_init(&s->b_Leg[5]);
+    legs_m_Bal_init(s);
+    legs_b_Leg_init(&s->b_Leg[0]);
+    legs_b_Leg_init(&s->b_Leg[1]);
+    legs_b_Leg_init(&s->b_Leg[2]);
+    legs_b_Leg_init(&s->b_Leg[3]);
+    legs_b_Leg_init(&s->b_Leg[4]);
+    legs_b_Leg_init(&s->b_Leg[5]);
 #ifdef BL_TRACE
     s->trace = 0;
     s->trace_user = 0;
@@ -230,7 +230,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     s->b_Avg.s_corr = 0;
     /* 3. behaviors in schedule order: deliver inputs, run rules, filter outputs */
     if (1) { /* Leg[0] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[0];
+        legs_b_Leg *self = &s->b_Leg[0];
         { /* Leg[0].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -257,10 +257,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(1, got, who);
         }
-        legs_Leg_run(s, self, 0);
+        legs_b_Leg_run(s, self, 0);
     }
     if (1) { /* Leg[1] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[1];
+        legs_b_Leg *self = &s->b_Leg[1];
         { /* Leg[1].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -287,10 +287,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(3, got, who);
         }
-        legs_Leg_run(s, self, 1);
+        legs_b_Leg_run(s, self, 1);
     }
     if (1) { /* Leg[2] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[2];
+        legs_b_Leg *self = &s->b_Leg[2];
         { /* Leg[2].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -317,10 +317,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(5, got, who);
         }
-        legs_Leg_run(s, self, 2);
+        legs_b_Leg_run(s, self, 2);
     }
     if (1) { /* Leg[3] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[3];
+        legs_b_Leg *self = &s->b_Leg[3];
         { /* Leg[3].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -347,10 +347,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(7, got, who);
         }
-        legs_Leg_run(s, self, 3);
+        legs_b_Leg_run(s, self, 3);
     }
     if (1) { /* Leg[4] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[4];
+        legs_b_Leg *self = &s->b_Leg[4];
         { /* Leg[4].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -377,10 +377,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(9, got, who);
         }
-        legs_Leg_run(s, self, 4);
+        legs_b_Leg_run(s, self, 4);
     }
     if (1) { /* Leg[5] (tests/golden/c_legs.bl:18) */
-        legs_Leg *self = &s->b_Leg[5];
+        legs_b_Leg *self = &s->b_Leg[5];
         { /* Leg[5].load */
             uint8_t got = 0;
             int32_t who = -1;
@@ -407,10 +407,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_token = val;
             BL_DELIVERED(11, got, who);
         }
-        legs_Leg_run(s, self, 5);
+        legs_b_Leg_run(s, self, 5);
     }
     if (s->mod_active[0]) { /* Avg (tests/golden/c_legs.bl:37) */
-        legs_Avg *self = &s->b_Avg;
+        legs_b_Avg *self = &s->b_Avg;
         { /* Avg.fb */
             uint8_t got = 0;
             int32_t who = -1;
@@ -424,7 +424,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             if (got) self->i_fb = val;
             BL_DELIVERED(12, got, who);
         }
-        legs_Avg_run(s, self, 0);
+        legs_b_Avg_run(s, self, 0);
     }
     /* 4. actuators: arbitration and nodes, holding the last value */
     { /* beta[0] */
@@ -542,27 +542,27 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         BL_DELIVERED(18, got, who);
     }
     /* 5. timers and counters of active behaviors advance */
-    if (1) { legs_Leg *self = &s->b_Leg[0];
+    if (1) { legs_b_Leg *self = &s->b_Leg[0];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    if (1) { legs_Leg *self = &s->b_Leg[1];
+    if (1) { legs_b_Leg *self = &s->b_Leg[1];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    if (1) { legs_Leg *self = &s->b_Leg[2];
+    if (1) { legs_b_Leg *self = &s->b_Leg[2];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    if (1) { legs_Leg *self = &s->b_Leg[3];
+    if (1) { legs_b_Leg *self = &s->b_Leg[3];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    if (1) { legs_Leg *self = &s->b_Leg[4];
+    if (1) { legs_b_Leg *self = &s->b_Leg[4];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    if (1) { legs_Leg *self = &s->b_Leg[5];
+    if (1) { legs_b_Leg *self = &s->b_Leg[5];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }

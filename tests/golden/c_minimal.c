@@ -10,7 +10,7 @@
 #endif
 
 
-static void minimal_Blink_init(minimal_Blink *self)
+static void minimal_b_Blink_init(minimal_b_Blink *self)
 {
     self->i_pressed = 0;
     self->f_pressed = 0;
@@ -23,7 +23,7 @@ static void minimal_Blink_init(minimal_Blink *self)
 }
 
 /* behavior Blink (tests/golden/c_minimal.bl:7): its rules, in source order */
-static void minimal_Blink_run(minimal_state *s, minimal_Blink *self, uint8_t index)
+static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t index)
 {
     const minimal_params *prm = &s->params;
     (void)s; (void)prm; (void)index;
@@ -69,7 +69,7 @@ void minimal_init(minimal_state *s)
     s->tick = 0u;
     s->in.button = 0;
     s->out.led = 0;
-    minimal_Blink_init(&s->b_Blink);
+    minimal_b_Blink_init(&s->b_Blink);
 #ifdef BL_TRACE
     s->trace = 0;
     s->trace_user = 0;
@@ -100,7 +100,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
     s->b_Blink.s_light = 0;
     /* 3. behaviors in schedule order: deliver inputs, run rules, filter outputs */
     if (1) { /* Blink (tests/golden/c_minimal.bl:7) */
-        minimal_Blink *self = &s->b_Blink;
+        minimal_b_Blink *self = &s->b_Blink;
         { /* Blink.pressed */
             uint8_t got = 0;
             int32_t who = -1;
@@ -114,7 +114,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
             if (got) self->i_pressed = val;
             BL_DELIVERED(0, got, who);
         }
-        minimal_Blink_run(s, self, 0);
+        minimal_b_Blink_run(s, self, 0);
     }
     /* 4. actuators: arbitration and nodes, holding the last value */
     { /* led */
@@ -130,7 +130,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
         BL_DELIVERED(1, got, who);
     }
     /* 5. timers and counters of active behaviors advance */
-    if (1) { minimal_Blink *self = &s->b_Blink;
+    if (1) { minimal_b_Blink *self = &s->b_Blink;
         self->x_hold = 0;
         if (self->t_hold != 0u) { self->t_hold--; if (self->t_hold == 0u) self->x_hold = 1; }
         self->ticks++;

@@ -1,0 +1,332 @@
+"""`blc graph`: the program's network as a Graphviz diagram, in the style of Brooks' figures."""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+from . import ir
+
+FONT = "Helvetica"
+COLOR = {"suppress": "#1f5fa8", "inhibit": "#b22222"}
+
+
+def _q(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _h(s: str) -> str:
+    """Text for an HTML-like label."""
+    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def _inst(name: str, index) -> str:
+    return name if index is None else f"{name}[{index}]"
+
+
+def duration_text(node: ir.Node) -> str:
+    """The window length as the source wrote it (`win ticks`, `30 ms`)."""
+    span = node.span
+    text = span.file.text[span.start:span.end]
+    m = re.search(r"\bfor\s+(.*?)\s*(?:\bdelayed\s*)?;?\s*$", text, re.S)
+    return " ".join(m.group(1).split()) if m else "?"
+
+
+def _prio_text(prios: list[int]) -> str:
+    ps = sorted(set(prios))
+    if len(ps) == 1:
+        return f"@{ps[0]}"
+    if ps == list(range(ps[0], ps[-1] + 1)):
+        return f"@{ps[0]}..{ps[-1]}"
+    return "@{" + ",".join(map(str, ps)) + "}"
+
+
+class Graph:
+    """Builds the DOT text; `fold` draws a replicated behavior once, with its count."""
+
+    def __init__(self, p: ir.Program, fold: bool = True):
+        self.p, self.fold = p, fold
+        self.behs = {b.name: b for b in p.behaviors}
+        self.edges: dict = {}        # key -> {"prios": [...], "count": n, attrs...}
+        self.snodes: dict = {}       # folded node key -> {"id", "kind", "dur", "count", ...}
+        self.elem_ports: dict = {}   # ("s"|"a", name) -> sorted element indices drawn as ports
+
+    # -- names of drawn things -----------------------------------------------------------
+    def beh_id(self, name: str, index) -> str:
+        if self.fold or index is None:
+            return f"b_{name}"
+        return f"b_{name}_{index}"
+
+    def src_end(self, src: ir.Source) -> str:
+        """Where a wire carrying src's messages starts: a port, or the last node on an output."""
+        if src.kind == "sensor":
+            if src.index is not None and not self.fold:
+                self.elem_ports.setdefault(("s", src.name), set()).add(src.index)
+                return f"{_q('s_' + src.name)}:e{src.index}:e"
+            return f"{_q('s_' + src.name)}:w:e"
+        out = self.p.out_sinks.get((src.name, src.index, src.port))
+        if out is not None and out.nodes:
+            return _q(self.chain(out)[-1])
+        return f"{_q(self.beh_id(src.name, src.index))}:o_{src.port}:e"
+
+    def sink_end(self, s: ir.Sink) -> str:
+        """The port a sink's stream arrives at (after its nodes)."""
+        if s.kind == "in":
+            return f"{_q(self.beh_id(s.name, s.index))}:i_{s.port}:w"
+        if s.kind == "module":
+            return _q(f"m_{s.name}_active")
+        if s.index is not None and not self.fold:
+            self.elem_ports.setdefault(("a", s.name), set()).add(s.index)
+            return f"{_q('a_' + s.name)}:e{s.index}:w"
+        return f"{_q('a_' + s.name)}:w:w"
+
+    def fold_key(self, s: ir.Sink | ir.Source):
+        idx = None if self.fold else s.index
+        return (s.kind, s.name, idx, s.port)
+
+    def chain(self, s: ir.Sink) -> list[str]:
+        """The S/I node ids on a sink, in declaration order (the stream flows through them)."""
+        sig = tuple((n.kind, self.fold_key(n.control), duration_text(n), n.delayed)
+                    for n in s.nodes)
+        ids = []
+        for k, n in enumerate(s.nodes):
+            key = (self.fold_key(s), sig, k)
+            got = self.snodes.get(key)
+            if got is None:
+                got = self.snodes[key] = {"id": f"n{n.id}", "node": n, "sink": s, "count": 0,
+                                          "pos": k, "chain": sig, "members": set()}
+            got["members"].add((s.name, s.index, s.port, n.id))
+            ids.append(got["id"])
+        return ids
+
+    # -- wires ----------------------------------------------------------------------------
+    def edge(self, tail: str, head: str, prio: int | None = None, label: str = "", **attrs):
+        key = (tail, head, label, tuple(sorted(attrs.items())))
+        e = self.edges.get(key)
+        if e is None:
+            e = self.edges[key] = {"tail": tail, "head": head, "label": label, "prios": [],
+                                   "count": 0, "attrs": attrs}
+        e["count"] += 1
+        if prio is not None:
+            e["prios"].append(prio)
+
+    def sink_edges(self, s: ir.Sink):
+        if s.kind == "out":
+            self.chain(s)   # drawn from the output port through its nodes to every wire
+            return
+        chain = self.chain(s)
+        first = _q(chain[0]) if chain else self.sink_end(s)
+        for x in s.inbound:
+            label = str(s.ty) + (" delayed" if x.delayed else "")
+            self.edge(self.src_end(x.src), first, x.priority, label)
+        if chain:
+            self.chain_edges(chain, self.sink_end(s), s)
+
+    def chain_edges(self, chain: list[str], end: str, s: ir.Sink):
+        for a, b in zip(chain, chain[1:] + [None]):
+            self.edge(_q(a), b and _q(b) or end, None, "", style="solid")
+        for n in s.nodes:
+            nid = self.chain_id(s, n)
+            self.edge(self.src_end(n.control), _q(nid), None,
+                      "delayed" if n.delayed else "", color=COLOR[n.kind], style="solid")
+
+    def chain_id(self, s: ir.Sink, n: ir.Node) -> str:
+        for info in self.snodes.values():
+            if (s.name, s.index, s.port, n.id) in info["members"]:
+                return info["id"]
+        raise KeyError(n.id)  # pragma: no cover
+
+    def out_chains(self):
+        for key in sorted(self.p.out_sinks, key=lambda k: (k[0], k[1] or 0, k[2])):
+            s = self.p.out_sinks[key]
+            if not s.nodes:
+                continue
+            chain = self.chain(s)
+            port = f"{_q(self.beh_id(s.name, s.index))}:o_{s.port}:e"
+            self.edge(port, _q(chain[0]), None, "")
+            for a, b in zip(chain, chain[1:]):
+                self.edge(_q(a), _q(b), None, "")
+            for n in s.nodes:
+                self.edge(self.src_end(n.control), _q(self.chain_id(s, n)), None,
+                          "delayed" if n.delayed else "", color=COLOR[n.kind])
+
+    # -- the whole picture ----------------------------------------------------------------
+    def build(self) -> str:
+        p = self.p
+        sinks = [p.in_sinks[k] for k in sorted(p.in_sinks, key=lambda k: (k[0], k[1] or 0, k[2]))]
+        sinks += p.act_sinks + p.mod_sinks
+        for s in sinks:
+            self.sink_edges(s)
+        self.out_chains()
+        L = [f"digraph {_q(p.name)} {{",
+             "  rankdir=LR; newrank=true; compound=true; splines=true;",
+             "  nodesep=0.25; ranksep=0.9; pad=0.3;",
+             f"  graph [fontname={_q(FONT)}, fontsize=14, labelloc=t, "
+             f"label={_q(f'{p.name} at {p.hz} Hz')}];",
+             f"  node [fontname={_q(FONT)}, fontsize=12, shape=plain];",
+             f"  edge [fontname={_q(FONT)}, fontsize=10, arrowsize=0.7];"]
+        L.append("  { rank=source;")
+        for n, t, _s in p.sensors:
+            L.append("    " + self.io_node("s", n, t, "#e8f1fb"))
+        L.append("  }")
+        L.append("  { rank=sink;")
+        for n, t, *_rest in p.actuators:
+            L.append("    " + self.io_node("a", n, t, "#fdf0e0"))
+        L.append("  }")
+        by_mod: dict = {}
+        for b in p.behaviors:
+            by_mod.setdefault(b.module, []).append(b)
+        for b in by_mod.get(None, []):
+            L += self.beh_nodes(b, "  ")
+        for m in p.modules:
+            flags = " ".join(f for f, on in (("inactive", not m.active), ("reset", m.reset)) if on)
+            L.append(f"  subgraph {_q('cluster_m_' + m.name)} {{")
+            L.append(f"    label={_q('module ' + m.name + (' (' + flags + ')' if flags else ''))};"
+                     " style=\"rounded,dashed\"; color=\"#777777\"; fontsize=13;")
+            if any(s.name == m.name for s in p.mod_sinks):
+                L.append(f"    {_q('m_' + m.name + '_active')} [shape=box, style=rounded, "
+                         "fontsize=10, label=\"active\", margin=\"0.05,0.02\"];")
+            for b in by_mod.get(m.name, []):
+                L += self.beh_nodes(b, "    ")
+            L.append("  }")
+        for info in sorted(self.snodes.values(), key=lambda i: int(i["id"][1:])):
+            n = info["node"]
+            letter = "S" if n.kind == "suppress" else "I"
+            count = len(info["members"])
+            xl = duration_text(n) + (f" ×{count}" if count > 1 else "")
+            L.append(f"  {_q(info['id'])} [shape=circle, width=0.32, fixedsize=true, "
+                     f"label={_q(letter)}, fontsize=11, color={_q(COLOR[n.kind])}, "
+                     f"fontcolor={_q(COLOR[n.kind])}, penwidth=1.5, xlabel={_q(xl)}];")
+        for e in self.edges.values():
+            parts = []
+            label = e["label"]
+            if e["prios"]:
+                label = (label.split(" ")[0] + " " + _prio_text(e["prios"]) +
+                         (" delayed" if label.endswith(" delayed") else ""))
+            if e["count"] > 1:
+                label += f" ×{e['count']}"
+            if label.strip():
+                parts.append(f"label={_q(label.strip())}")
+            for k, v in sorted(e["attrs"].items()):
+                parts.append(f"{k}={_q(v)}")
+            if "delayed" in label:
+                parts.append('style="dashed"') if "style" not in e["attrs"] else None
+            attrs = f" [{', '.join(parts)}]" if parts else ""
+            L.append(f"  {e['tail']} -> {e['head']}{attrs};")
+        L.append("}")
+        return "\n".join(L) + "\n"
+
+    def io_node(self, side: str, name: str, ty, fill: str) -> str:
+        rows = [f'<TR><TD PORT="w" BGCOLOR="{fill}"><B>{_h(name)}</B>: {_h(str(ty))}</TD></TR>']
+        for k in sorted(self.elem_ports.get((side, name), ())):
+            rows.append(f'<TR><TD PORT="e{k}">[{k}]</TD></TR>')
+        tab = ('<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0" CELLPADDING="4" STYLE="ROUNDED">'
+               + "".join(rows) + "</TABLE>")
+        return f"{_q(side + '_' + name)} [label=<{tab}>];"
+
+    def beh_nodes(self, b: ir.Behavior, ind: str) -> list[str]:
+        if not b.replicated:
+            return [ind + self.beh_node(b, None)]
+        if self.fold:
+            return [ind + self.beh_node(b, None)]
+        L = [f"{ind}subgraph {_q('cluster_b_' + b.name)} {{",
+             f"{ind}  label={_q(f'{b.name}[{b.count}]')}; style=dotted; color=\"#999999\";"]
+        for i in range(b.count):
+            L.append(ind + "  " + self.beh_node(b, i))
+        L.append(ind + "}")
+        return L
+
+    def beh_node(self, b: ir.Behavior, index) -> str:
+        if b.replicated and index is None:
+            title = f"<B>{_h(b.name)}</B> ×{b.count}"
+        else:
+            title = f"<B>{_h(_inst(b.name, index))}</B>"
+        extra = []
+        if b.machine:
+            extra.append(f"machine: {len(b.machine.states)} states")
+        if b.timers:
+            extra.append("timers: " + ", ".join(b.timers))
+        rows = [f'<TR><TD COLSPAN="2" BGCOLOR="#f2f2f2">{title}</TD></TR>']
+        for k in range(max(len(b.inputs), len(b.outputs))):
+            cells = []
+            if k < len(b.inputs):
+                x = b.inputs[k]
+                cells.append(f'<TD PORT="i_{x.name}" ALIGN="LEFT">{_h(x.name)}</TD>')
+            else:
+                cells.append("<TD BORDER=\"0\"></TD>")
+            if k < len(b.outputs):
+                x = b.outputs[k]
+                cells.append(f'<TD PORT="o_{x.name}" ALIGN="RIGHT">{_h(x.name)}</TD>')
+            else:
+                cells.append("<TD BORDER=\"0\"></TD>")
+            rows.append("<TR>" + "".join(cells) + "</TR>")
+        if extra:
+            rows.append(f'<TR><TD COLSPAN="2" BORDER="0"><FONT POINT-SIZE="9">'
+                        f'{_h("; ".join(extra))}</FONT></TD></TR>')
+        border = "2" if b.replicated and index is None else "1"
+        tab = (f'<TABLE BORDER="{border}" CELLBORDER="1" CELLSPACING="0" CELLPADDING="4">'
+               + "".join(rows) + "</TABLE>")
+        return f"{_q(self.beh_id(b.name, index))} [label=<{tab}>];"
+
+
+def to_dot(p: ir.Program, unfold: bool = False) -> str:
+    return Graph(p, fold=not unfold).build()
+
+
+def _args(argv):
+    ap = argparse.ArgumentParser(prog="blc graph",
+                                 description="Draw a program's network (Graphviz).")
+    ap.add_argument("input", help="the root .bl file")
+    ap.add_argument("-o", "--output", help="P.svg, P.png or P.dot (default: DOT on standard output)")
+    ap.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
+    ap.add_argument("--unfold", action="store_true",
+                    help="draw every instance of a replicated behavior")
+    ap.add_argument("--debug", action="store_true")
+    return ap.parse_args(argv)
+
+
+def main(argv) -> int:
+    from .driver import compile_ir
+    args = _args(argv)
+    fmt = None
+    if args.output:
+        fmt = os.path.splitext(args.output)[1].lower().lstrip(".")
+        if fmt not in ("svg", "png", "dot", "gv", "pdf"):
+            print(f"blc graph: error: cannot tell the format of `{args.output}` "
+                  "(use .svg, .png, .pdf or .dot)", file=sys.stderr)
+            return 1
+    dot_exe = None
+    if fmt not in (None, "dot", "gv"):
+        dot_exe = shutil.which("dot")
+        if dot_exe is None:
+            print("blc graph: error: Graphviz `dot` is not installed (apt install graphviz), "
+                  "so no ." + fmt + " can be drawn; `-o P.dot` writes the DOT text",
+                  file=sys.stderr)
+            return 1
+    prog, rep = compile_ir(args.input, args.include)
+    if rep.diags:
+        print(rep.render(), file=sys.stderr)
+    if prog is None:
+        return 1
+    text = to_dot(prog, args.unfold)
+    if fmt is None:
+        sys.stdout.write(text)
+        return 0
+    if dot_exe is None:
+        with open(args.output, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        return 0
+    try:
+        r = subprocess.run([dot_exe, f"-T{fmt}", "-o", args.output], input=text.encode(),
+                           capture_output=True)
+    except OSError as e:
+        print(f"blc graph: error: cannot run `dot`: {e}", file=sys.stderr)
+        return 1
+    if r.returncode != 0:
+        msg = r.stderr.decode(errors="replace").strip().splitlines()
+        print(f"blc graph: error: dot failed: {msg[0] if msg else r.returncode}", file=sys.stderr)
+        return 1
+    return 0
