@@ -94,6 +94,7 @@ class Graph:
         ids = []
         for k, n in enumerate(s.nodes):
             key = (self.fold_key(s), sig, k)
+
             got = self.snodes.get(key)
             if got is None:
                 got = self.snodes[key] = {"id": f"n{n.id}", "node": n, "sink": s, "count": 0,
@@ -103,12 +104,13 @@ class Graph:
         return ids
 
     # -- wires ----------------------------------------------------------------------------
-    def edge(self, tail: str, head: str, prio: int | None = None, label: str = "", **attrs):
-        key = (tail, head, label, tuple(sorted(attrs.items())))
+    def edge(self, tail: str, head: str, prio: int | None = None, label: str = "",
+             delayed: bool = False, **attrs):
+        key = (tail, head, label, delayed, tuple(sorted(attrs.items())))
         e = self.edges.get(key)
         if e is None:
             e = self.edges[key] = {"tail": tail, "head": head, "label": label, "prios": [],
-                                   "count": 0, "attrs": attrs}
+                                   "count": 0, "attrs": attrs, "delayed": delayed}
         e["count"] += 1
         if prio is not None:
             e["prios"].append(prio)
@@ -120,18 +122,16 @@ class Graph:
         chain = self.chain(s)
         first = _q(chain[0]) if chain else self.sink_end(s)
         for x in s.inbound:
-            label = str(s.ty) + (" delayed" if x.delayed else "")
-            self.edge(self.src_end(x.src), first, x.priority, label)
+            self.edge(self.src_end(x.src), first, x.priority, str(s.ty), x.delayed)
         if chain:
             self.chain_edges(chain, self.sink_end(s), s)
 
     def chain_edges(self, chain: list[str], end: str, s: ir.Sink):
         for a, b in zip(chain, chain[1:] + [None]):
-            self.edge(_q(a), b and _q(b) or end, None, "", style="solid")
+            self.edge(_q(a), _q(b) if b else end, None, "")
         for n in s.nodes:
             nid = self.chain_id(s, n)
-            self.edge(self.src_end(n.control), _q(nid), None,
-                      "delayed" if n.delayed else "", color=COLOR[n.kind], style="solid")
+            self.edge(self.src_end(n.control), _q(nid), None, "", n.delayed, color=COLOR[n.kind])
 
     def chain_id(self, s: ir.Sink, n: ir.Node) -> str:
         for info in self.snodes.values():
@@ -150,8 +150,8 @@ class Graph:
             for a, b in zip(chain, chain[1:]):
                 self.edge(_q(a), _q(b), None, "")
             for n in s.nodes:
-                self.edge(self.src_end(n.control), _q(self.chain_id(s, n)), None,
-                          "delayed" if n.delayed else "", color=COLOR[n.kind])
+                self.edge(self.src_end(n.control), _q(self.chain_id(s, n)), None, "", n.delayed,
+                          color=COLOR[n.kind])
 
     # -- the whole picture ----------------------------------------------------------------
     def build(self) -> str:
@@ -168,14 +168,21 @@ class Graph:
              f"label={_q(f'{p.name} at {p.hz} Hz')}];",
              f"  node [fontname={_q(FONT)}, fontsize=12, shape=plain];",
              f"  edge [fontname={_q(FONT)}, fontsize=10, arrowsize=0.7];"]
-        L.append("  { rank=source;")
-        for n, t, _s in p.sensors:
-            L.append("    " + self.io_node("s", n, t, "#e8f1fb"))
-        L.append("  }")
-        L.append("  { rank=sink;")
-        for n, t, *_rest in p.actuators:
-            L.append("    " + self.io_node("a", n, t, "#fdf0e0"))
-        L.append("  }")
+        for side, rank, items, fill in (("s", "source", p.sensors, "#e8f1fb"),
+                                        ("a", "sink", p.actuators, "#fdf0e0")):
+            L.append(f"  {{ rank={rank};")
+            unused = []
+            for n, t, *_rest in items:
+                if self.used(side, n):
+                    L.append("    " + self.io_node(side, n, t, fill))
+                else:   # part of the robot's interface that this program leaves alone
+                    unused.append(f"{n}: {t}")
+            if unused:
+                what = "sensors" if side == "s" else "actuators"
+                L.append(f"    {_q(side + '_unused')} [shape=box, style=\"rounded,dashed\", "
+                         "color=\"#bbbbbb\", fontcolor=\"#888888\", fontsize=9, "
+                         f"label={_q(f'not wired ({what}):' + chr(10) + chr(10).join(unused))}];")
+            L.append("  }")
         by_mod: dict = {}
         for b in p.behaviors:
             by_mod.setdefault(b.module, []).append(b)
@@ -196,7 +203,7 @@ class Graph:
             n = info["node"]
             letter = "S" if n.kind == "suppress" else "I"
             count = len(info["members"])
-            xl = duration_text(n) + (f" ×{count}" if count > 1 else "")
+            xl = duration_text(n) + (f" ×{count}" if count > 1 else "") + self.subset(info)
             L.append(f"  {_q(info['id'])} [shape=circle, width=0.32, fixedsize=true, "
                      f"label={_q(letter)}, fontsize=11, color={_q(COLOR[n.kind])}, "
                      f"fontcolor={_q(COLOR[n.kind])}, penwidth=1.5, xlabel={_q(xl)}];")
@@ -204,20 +211,36 @@ class Graph:
             parts = []
             label = e["label"]
             if e["prios"]:
-                label = (label.split(" ")[0] + " " + _prio_text(e["prios"]) +
-                         (" delayed" if label.endswith(" delayed") else ""))
+                label += " " + _prio_text(e["prios"])
+            if e["delayed"]:
+                label += " delayed"
             if e["count"] > 1:
                 label += f" ×{e['count']}"
             if label.strip():
                 parts.append(f"label={_q(label.strip())}")
             for k, v in sorted(e["attrs"].items()):
                 parts.append(f"{k}={_q(v)}")
-            if "delayed" in label:
-                parts.append('style="dashed"') if "style" not in e["attrs"] else None
+            if e["delayed"]:
+                # a delayed wire closes a loop: drawn dashed, and it does not push ranks apart
+                parts.append('style="dashed", constraint=false')
             attrs = f" [{', '.join(parts)}]" if parts else ""
             L.append(f"  {e['tail']} -> {e['head']}{attrs};")
         L.append("}")
         return "\n".join(L) + "\n"
+
+    def subset(self, info) -> str:
+        """` on [1]` when a folded node sits on only some instances of a replicated behavior."""
+        s = info["sink"]
+        b = self.behs.get(s.name) if s.kind in ("in", "out") else None
+        if not self.fold or b is None or not b.replicated:
+            return ""
+        idx = sorted({m[1] for m in info["members"]})
+        return "" if len(idx) == b.count else " on [" + ",".join(map(str, idx)) + "]"
+
+    def used(self, side: str, name: str) -> bool:
+        pre = _q(side + "_" + name) + ":"
+        return any(e["tail"].startswith(pre) or e["head"].startswith(pre)
+                   for e in self.edges.values())
 
     def io_node(self, side: str, name: str, ty, fill: str) -> str:
         rows = [f'<TR><TD PORT="w" BGCOLOR="{fill}"><B>{_h(name)}</B>: {_h(str(ty))}</TD></TR>']
