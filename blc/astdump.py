@@ -17,6 +17,11 @@ def dump_units(units) -> str:
 
 def _node(n, depth, out, label=""):
     ind = "  " * depth
+    if isinstance(n, Span):
+        return
+    if isinstance(n, tuple) and all(isinstance(x, (str, Span)) for x in n):
+        out.append(f"{ind}{label}" + " ".join(repr(x) for x in n if isinstance(x, str)))
+        return
     if dataclasses.is_dataclass(n) and not isinstance(n, type):
         fields = [f for f in dataclasses.fields(n) if f.name != "span"]
         simple = []

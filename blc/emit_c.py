@@ -374,7 +374,8 @@ class Emitter:
         for b in p.behaviors:
             arr = f"[{b.count}]" if b.replicated else ""
             state.append(f"{P}_b_{b.name} b_{b.name}{arr};")
-        functions = [self.function(f) for f in p.functions]
+        used = self.called_functions()
+        functions = [self.function(f) for f in p.functions if f.name in used]
         runs = [self.run_fn(b) for b in p.behaviors]
         inits = [self.inst_init(b) for b in p.behaviors]
         mod_inits = [self.mod_init(m) for m in p.modules]
@@ -416,16 +417,53 @@ class Emitter:
             f.append("uint8_t unused_;")
         return {"c": f"{self.P}_b_{b.name}", "name": b.name, "line": b.span.line, "fields": f}
 
+    def called_functions(self) -> set:
+        """Functions some behavior or node can reach; the others are checked, not emitted."""
+        calls: dict = {}
+
+        def walk(x, into: set):
+            if isinstance(x, ir.Call):
+                into.add(x.fn)
+            for v in getattr(x, "__dict__", {}).values():
+                if isinstance(v, list):
+                    for y in v:
+                        for z in (y if isinstance(y, tuple) else (y,)):
+                            walk(z, into)
+                elif hasattr(v, "__dict__") and not isinstance(v, type):
+                    walk(v, into)
+
+        for f in self.p.functions:
+            calls[f.name] = set()
+            walk(f, calls[f.name])
+        roots: set = set()
+        for b in self.p.behaviors:
+            for r in b.rules:
+                walk(r, roots)
+            if b.machine:
+                walk(b.machine, roots)
+        sinks = list(self.p.in_sinks.values()) + list(self.p.out_sinks.values()) + self.p.act_sinks
+        for sk in sinks:
+            for n in sk.nodes:
+                walk(n.ticks, roots)
+        seen, todo = set(), list(roots)
+        while todo:
+            n = todo.pop()
+            if n not in seen:
+                seen.add(n)
+                todo.extend(calls.get(n, ()))
+        return seen
+
     def function(self, f: ir.Function) -> dict:
         ret = "void" if f.ret.name == "void" else self.ctype(f.ret)
         args = "".join(f", {self.ctype(t)} l_{n}" for n, t in f.params)
         sig = f"static {ret} {self.P}_fn_{f.name}(const {self.P}_params *prm{args})"
-        body = ["    (void)prm;"] + self.stmts(f.body, "    ", {})
+        body = ["    (void)prm;"] + [f"    (void)l_{n};" for n, _t in f.params]
+        body += self.stmts(f.body, "    ", {})
         return {"name": f.name, "line": f.span.line, "sig": sig, "body": body}
 
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)prm; (void)index;"]
+        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.src}:{r.span.line}) */")
             if r.kind == "machine":
@@ -460,7 +498,7 @@ class Emitter:
 
     def enter_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)prm; (void)index;",
+        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;",
                 "    self->m_state = st;", "    self->m_time = 0u;",
                 "#ifdef BL_TRACE",
                 "    if (s->trace) { bl_trace_event ev; ev.tick = s->tick; ev.kind = BL_TRACE_STATE;"
@@ -535,7 +573,7 @@ class Emitter:
         if any(r.kind == "every" for r in b.rules):
             body.append("    self->ticks = 0u;")
         if not body:
-            body.append("    self->unused_ = 0;")
+            body.append("    (void)self;")
         sig = f"static void {self.P}_b_{b.name}_init({self.P}_b_{b.name} *self)"
         return {"sig": sig, "body": body}
 

@@ -368,6 +368,10 @@ class _Builder:
     # -- expressions --------------------------------------------------------------------
     def e_int_lit(self, t, tok):
         text = str(tok).replace("_", "").lower()
+        if len(text) > 40:  # far past u64; also keeps Python's int parsing bounded
+            self.rep.error("BL0203", "integer literal is too large for any integer type",
+                           self.sp(t), notes=["the largest is `u64`: 18446744073709551615"])
+            return A.IntLit(self.sp(t), 0)
         if text.startswith("0x"):
             value = int(text[2:] or "0", 16)
         elif text.startswith("0b"):
@@ -378,7 +382,11 @@ class _Builder:
 
     def e_float_lit(self, t, tok):
         text = str(tok).replace("_", "")
-        return A.FloatLit(self.sp(t), float(text), text)
+        try:
+            value = float(text)
+        except (OverflowError, ValueError):  # pragma: no cover - float() saturates to inf
+            value = float("inf")
+        return A.FloatLit(self.sp(t), value, text)
 
     def e_true_lit(self, t, _tok):
         return A.BoolLit(self.sp(t), True)

@@ -300,6 +300,10 @@ class CodeChecker:
 
     def x_Cast(self, e: A.Cast, scope, want):
         t = self.type(e.type)
+        lit = e.operand.operand if isinstance(e.operand, A.Unary) and e.operand.op == "-" \
+            else e.operand
+        if isinstance(lit, A.FloatLit) and isinstance(t, FixedT):
+            return self.expr(e.operand, scope, t)  # a literal rounds to the nearest step
         a = self.expr(e.operand, scope, None)
         s = a.ty
         ok = (is_numeric(t) and (is_numeric(s) or s == BOOL or isinstance(s, EnumT))) \

@@ -14,6 +14,7 @@ C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto "
     "if inline int long register restrict return short signed sizeof static struct switch "
     "typedef union unsigned void volatile while _Bool _Complex _Imaginary".split())
+MAX_CHAIN = 100  # deepest chain of definitions resolved recursively (bounds Python's stack)
 GENERATED = frozenset("params sensors actuators state".split())
 GENERATED_PREFIXES = ("b_", "m_", "arr_", "k_", "fn_")
 
@@ -178,6 +179,9 @@ class Declarations:
             self.code.err("BL0101", f"unknown type `{name}`", span)
         if name in self._resolving:
             self.code.err("BL0103", f"type `{name}` contains itself", decl.span)
+        if len(self._resolving) >= MAX_CHAIN:
+            self.code.err("BL0005", f"type `{name}` is defined through more than {MAX_CHAIN} "
+                          "other types", decl.span)
         self._resolving.add(name)
         try:
             if isinstance(decl, A.TypeAlias):
@@ -215,6 +219,9 @@ class Declarations:
         decl = self.consts[name]
         if name in self._const_busy:
             self.code.err("BL0204", f"constant `{name}` depends on itself", decl.span)
+        if len(self._const_busy) >= MAX_CHAIN:
+            self.code.err("BL0005", f"constant `{name}` is defined through more than "
+                          f"{MAX_CHAIN} other constants", decl.span)
         self._const_busy.add(name)
         try:
             t = self.resolve_type(decl.type)

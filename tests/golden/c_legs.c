@@ -14,6 +14,9 @@
 static int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo, int16_t l_hi)
 {
     (void)prm;
+    (void)l_x;
+    (void)l_lo;
+    (void)l_hi;
     if (l_x < l_lo) {
         return l_lo;
     }
@@ -64,7 +67,7 @@ static void legs_m_Bal_init(legs_state *s)
 static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uint8_t st)
 {
     const legs_params *prm = &s->params;
-    (void)s; (void)prm; (void)index;
+    (void)s; (void)self; (void)prm; (void)index;
     self->m_state = st;
     self->m_time = 0u;
 #ifdef BL_TRACE
@@ -85,7 +88,7 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uin
 static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
-    (void)s; (void)prm; (void)index;
+    (void)s; (void)self; (void)prm; (void)index;
     /* on load (tests/golden/c_legs.bl:26) */
     if (self->f_load) {
         const int16_t l_v = self->i_load;
@@ -133,7 +136,7 @@ static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
 static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
-    (void)s; (void)prm; (void)index;
+    (void)s; (void)self; (void)prm; (void)index;
     /* always (tests/golden/c_legs.bl:38) */
     {
         int32_t l_s = INT32_C(0);

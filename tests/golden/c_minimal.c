@@ -26,7 +26,7 @@ static void minimal_b_Blink_init(minimal_b_Blink *self)
 static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t index)
 {
     const minimal_params *prm = &s->params;
-    (void)s; (void)prm; (void)index;
+    (void)s; (void)self; (void)prm; (void)index;
     /* on pressed (tests/golden/c_minimal.bl:12) */
     if (self->f_pressed) {
         const uint8_t l_p = self->i_pressed;
