@@ -158,6 +158,9 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "view":
         return view(argv[1:])
+    if argv and argv[0] == "serial-robot":
+        from .serial_robot import main as serial_robot_main
+        return serial_robot_main(argv[1:])
     bench = bool(argv) and argv[0] == "bench"
     args = (_bench_parser() if bench else _parser()).parse_args(argv[1:] if bench else argv)
     if getattr(args, "video", False):

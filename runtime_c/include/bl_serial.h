@@ -1,0 +1,112 @@
+/* bl_serial.h: the serial link's frames (docs/serial-protocol.md), from a per-program layout table.
+ *
+ * Nothing here knows a program: tools/gen_serial_layout.py turns a manifest into the tables
+ * (bl_ser_layout) that say where each scalar of P_sensors / P_actuators lives in this compiler's
+ * struct, and the wire is those scalars packed, little-endian, in declaration order. So a host
+ * on x86-64 and firmware on an 8-bit AVR (where nothing is aligned) read the same bytes.
+ * No globals, no allocation: the caller owns every buffer.
+ */
+#ifndef BL_SERIAL_H
+#define BL_SERIAL_H
+
+#include "bl_config.h"
+
+#define BL_SER_VERSION 1
+
+/* frame types (the first byte of a decoded frame) */
+#define BL_SER_HELLO 0x01u       /* either way: protocol version, sizes, tick rate, layout hash */
+#define BL_SER_SENSORS 0x02u     /* robot -> controller: one tick's sensor readings */
+#define BL_SER_ACTUATORS 0x03u   /* controller -> robot: ack, flags, one tick's actuator values */
+
+#define BL_SER_HEADER 3u         /* type u8, seq u16 */
+#define BL_SER_CRC 2u            /* CRC-16/CCITT-FALSE of header + payload, little-endian */
+#define BL_SER_HELLO_SIZE 40u    /* version, role, tick_hz u16, sensors u16, actuators u16, hash[32] */
+#define BL_SER_ACT_PREFIX 3u     /* ack u16, flags u8, then the actuators' wire bytes */
+#define BL_SER_FLAG_SAFE 0x01u   /* these actuator values are the program's safe posture */
+#define BL_SER_ROLE_CONTROLLER 0u
+#define BL_SER_ROLE_ROBOT 1u
+
+/* Bytes on the wire for a decoded frame of n bytes: COBS adds one per 254, plus the 0 delimiter. */
+#define BL_SER_ENCODED_MAX(n) ((n) + (n) / 254u + 2u)
+
+/* One run of `count` scalars of `size` bytes, contiguous in the C struct from `offset`. */
+typedef struct bl_ser_field {
+    uint16_t offset;
+    uint8_t size;     /* 1, 2, 4 or 8 */
+    uint8_t count;
+    uint8_t flags;    /* BL_SER_F_BOOL: only 0 or 1 is a valid value */
+} bl_ser_field;
+#define BL_SER_F_BOOL 0x01u
+
+typedef struct bl_ser_layout {
+    const bl_ser_field *fields;
+    uint16_t nfields;
+    uint16_t wire_size;     /* sum of size * count */
+    uint16_t struct_size;   /* sizeof the C struct, for checks */
+} bl_ser_layout;
+
+/* Fault and traffic counters of one receiving end. */
+typedef struct bl_ser_counters {
+    uint32_t frames;    /* good frames (CRC right) */
+    uint32_t cobs;      /* undecodable COBS */
+    uint32_t crc;       /* CRC wrong: corrupt or truncated bytes */
+    uint32_t length;    /* CRC right but the wrong length for its type, or shorter than a header */
+    uint32_t overrun;   /* longer than any frame: bytes lost between two delimiters */
+    uint32_t type;      /* unknown frame type */
+    uint32_t dup;       /* same sequence number as the last one used */
+    uint32_t order;     /* older than the last one used */
+    uint32_t gap;       /* frames missing between two used ones (sum of the gaps) */
+    uint32_t value;     /* a bool field that is neither 0 nor 1 */
+    uint32_t hello;     /* a hello from a different program or protocol version */
+} bl_ser_counters;
+
+/* A decoded good frame; payload points into the receiver's buffer until its next byte. */
+typedef struct bl_ser_frame {
+    uint8_t type;
+    uint16_t seq;
+    const uint8_t *payload;
+    uint16_t len;
+} bl_ser_frame;
+
+/* A byte-at-a-time receiver: bytes up to a 0 are one frame. */
+typedef struct bl_ser_rx {
+    uint8_t *buf;
+    uint16_t cap;
+    uint16_t len;
+    uint8_t overflow;
+} bl_ser_rx;
+
+uint16_t bl_crc16(const uint8_t *p, size_t n);
+/* COBS without the delimiter; dst holds at least n + n / 254 + 1 bytes. Returns its length. */
+size_t bl_cobs_encode(const uint8_t *src, size_t n, uint8_t *dst);
+/* Decodes n bytes (no delimiter) into dst (may equal src); returns the length, or -1 when
+ * the bytes are not COBS or do not fit cap. */
+long bl_cobs_decode(const uint8_t *src, size_t n, uint8_t *dst, size_t cap);
+
+/* Scalars of a C struct to the wire and back. unpack returns 0, or -1 (and writes nothing
+ * past the bad value's run) when a bool is neither 0 nor 1. */
+void bl_ser_pack(const bl_ser_layout *l, const void *src, uint8_t *dst);
+int bl_ser_unpack(const bl_ser_layout *l, const uint8_t *src, void *dst);
+
+/* A whole frame as it goes on the wire (COBS, then the 0 delimiter) into out, which holds
+ * BL_SER_ENCODED_MAX(BL_SER_HEADER + n + BL_SER_CRC) bytes; `scratch` holds
+ * BL_SER_HEADER + n + BL_SER_CRC. Returns the number of bytes to send. */
+size_t bl_ser_encode(uint8_t type, uint16_t seq, const uint8_t *payload, size_t n,
+                     uint8_t *scratch, uint8_t *out);
+
+void bl_ser_rx_init(bl_ser_rx *rx, uint8_t *buf, uint16_t cap);
+/* Feeds one byte; returns 1 when it completed a good frame (in *f), else 0. Errors are
+ * counted in c. */
+int bl_ser_rx_byte(bl_ser_rx *rx, uint8_t b, bl_ser_frame *f, bl_ser_counters *c);
+
+/* Sequence numbers wrap at 2^16; one is newer than another when it is less than 2^15 ahead.
+ * Returns 1 (and updates *last) for a frame to use, 0 for a duplicate or an older one. */
+int bl_ser_seq_accept(uint16_t *last, uint8_t *have, uint16_t seq, bl_ser_counters *c);
+
+/* The hello payload (BL_SER_HELLO_SIZE bytes) and its check against ours: 0 when they match. */
+void bl_ser_hello_pack(uint8_t *dst, uint8_t role, uint16_t tick_hz, uint16_t sensors_wire,
+                       uint16_t actuators_wire, const uint8_t hash[32]);
+int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, uint16_t sensors_wire,
+                       uint16_t actuators_wire, const uint8_t hash[32]);
+
+#endif

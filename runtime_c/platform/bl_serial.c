@@ -1,0 +1,274 @@
+/* bl_serial.c: COBS framing, CRC-16 and layout-table packing of the serial link, for every platform. */
+#include "bl_serial.h"
+
+/* CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, no final xor; bitwise so that
+ * an 8-bit part spends no RAM on a table (check value of "123456789" is 0x29B1). */
+uint16_t bl_crc16(const uint8_t *p, size_t n)
+{
+    uint16_t crc = 0xFFFFu;
+    size_t i;
+    uint8_t k;
+    for (i = 0; i < n; i++) {
+        crc ^= (uint16_t)((uint16_t)p[i] << 8);
+        for (k = 0; k < 8; k++)
+            crc = (crc & 0x8000u) ? (uint16_t)((crc << 1) ^ 0x1021u) : (uint16_t)(crc << 1);
+    }
+    return crc;
+}
+
+size_t bl_cobs_encode(const uint8_t *src, size_t n, uint8_t *dst)
+{
+    size_t code_at = 0, o = 1, i;
+    uint8_t code = 1;
+    for (i = 0; i < n; i++) {
+        if (src[i] == 0) {
+            dst[code_at] = code;
+            code_at = o++;
+            code = 1;
+        } else {
+            dst[o++] = src[i];
+            code++;
+            /* a full block of 254 data bytes ends without an implied zero */
+            if (code == 0xFFu) {
+                dst[code_at] = code;
+                code_at = o++;
+                code = 1;
+            }
+        }
+    }
+    dst[code_at] = code;
+    return o;
+}
+
+/* Reads ahead of where it writes (each code byte is dropped or becomes one zero), so src and
+ * dst may be the same buffer. */
+long bl_cobs_decode(const uint8_t *src, size_t n, uint8_t *dst, size_t cap)
+{
+    size_t i = 0, o = 0;
+    while (i < n) {
+        uint8_t code = src[i++];
+        uint8_t k;
+        if (code == 0) return -1;
+        if ((size_t)(code - 1) > n - i) return -1;
+        for (k = 1; k < code; k++) {
+            if (src[i] == 0) return -1;
+            if (o >= cap) return -1;
+            dst[o++] = src[i++];
+        }
+        if (code != 0xFFu && i < n) {
+            if (o >= cap) return -1;
+            dst[o++] = 0;
+        }
+    }
+    return (long)o;
+}
+
+/* Values move through unsigned integers and shifts, so the host's byte order never matters;
+ * the byte copies keep the reads free of alignment and aliasing assumptions (and of string.h). */
+static void copy_bytes(void *dst, const void *src, uint8_t n)
+{
+    uint8_t *d = (uint8_t *)dst;
+    const uint8_t *s = (const uint8_t *)src;
+    while (n--) *d++ = *s++;
+}
+
+static void put_le(uint8_t *dst, const uint8_t *src, uint8_t size)
+{
+    uint8_t k;
+    if (size == 1) {
+        dst[0] = src[0];
+    } else if (size == 2) {
+        uint16_t v;
+        copy_bytes(&v, src, 2);
+        for (k = 0; k < 2; k++) dst[k] = (uint8_t)(v >> (8 * k));
+    } else if (size == 4) {
+        uint32_t v;
+        copy_bytes(&v, src, 4);
+        for (k = 0; k < 4; k++) dst[k] = (uint8_t)(v >> (8 * k));
+    } else {
+        uint64_t v;
+        copy_bytes(&v, src, 8);
+        for (k = 0; k < 8; k++) dst[k] = (uint8_t)(v >> (8 * k));
+    }
+}
+
+static void get_le(uint8_t *dst, const uint8_t *src, uint8_t size)
+{
+    uint8_t k;
+    if (size == 1) {
+        dst[0] = src[0];
+    } else if (size == 2) {
+        uint16_t v = 0;
+        for (k = 0; k < 2; k++) v |= (uint16_t)((uint16_t)src[k] << (8 * k));
+        copy_bytes(dst, &v, 2);
+    } else if (size == 4) {
+        uint32_t v = 0;
+        for (k = 0; k < 4; k++) v |= (uint32_t)src[k] << (8 * k);
+        copy_bytes(dst, &v, 4);
+    } else {
+        uint64_t v = 0;
+        for (k = 0; k < 8; k++) v |= (uint64_t)src[k] << (8 * k);
+        copy_bytes(dst, &v, 8);
+    }
+}
+
+void bl_ser_pack(const bl_ser_layout *l, const void *src, uint8_t *dst)
+{
+    const uint8_t *base = (const uint8_t *)src;
+    uint16_t i;
+    uint8_t j;
+    for (i = 0; i < l->nfields; i++) {
+        const bl_ser_field *f = &l->fields[i];
+        for (j = 0; j < f->count; j++) {
+            put_le(dst, base + f->offset + (size_t)j * f->size, f->size);
+            dst += f->size;
+        }
+    }
+}
+
+int bl_ser_unpack(const bl_ser_layout *l, const uint8_t *src, void *dst)
+{
+    uint8_t *base = (uint8_t *)dst;
+    uint16_t i;
+    uint8_t j;
+    /* check every bool first, so that a bad frame leaves dst as it was */
+    const uint8_t *p = src;
+    for (i = 0; i < l->nfields; i++) {
+        const bl_ser_field *f = &l->fields[i];
+        for (j = 0; j < f->count; j++) {
+            if ((f->flags & BL_SER_F_BOOL) && p[0] > 1u) return -1;
+            p += f->size;
+        }
+    }
+    for (i = 0; i < l->nfields; i++) {
+        const bl_ser_field *f = &l->fields[i];
+        for (j = 0; j < f->count; j++) {
+            get_le(base + f->offset + (size_t)j * f->size, src, f->size);
+            src += f->size;
+        }
+    }
+    return 0;
+}
+
+size_t bl_ser_encode(uint8_t type, uint16_t seq, const uint8_t *payload, size_t n,
+                     uint8_t *scratch, uint8_t *out)
+{
+    size_t i, m;
+    uint16_t crc;
+    scratch[0] = type;
+    scratch[1] = (uint8_t)(seq & 0xFFu);
+    scratch[2] = (uint8_t)(seq >> 8);
+    for (i = 0; i < n; i++) scratch[BL_SER_HEADER + i] = payload[i];
+    crc = bl_crc16(scratch, BL_SER_HEADER + n);
+    scratch[BL_SER_HEADER + n] = (uint8_t)(crc & 0xFFu);
+    scratch[BL_SER_HEADER + n + 1] = (uint8_t)(crc >> 8);
+    m = bl_cobs_encode(scratch, BL_SER_HEADER + n + BL_SER_CRC, out);
+    out[m] = 0;
+    return m + 1;
+}
+
+void bl_ser_rx_init(bl_ser_rx *rx, uint8_t *buf, uint16_t cap)
+{
+    rx->buf = buf;
+    rx->cap = cap;
+    rx->len = 0;
+    rx->overflow = 0;
+}
+
+int bl_ser_rx_byte(bl_ser_rx *rx, uint8_t b, bl_ser_frame *f, bl_ser_counters *c)
+{
+    long n;
+    uint16_t crc;
+    if (b != 0) {
+        if (rx->len < rx->cap) rx->buf[rx->len++] = b;
+        else rx->overflow = 1;
+        return 0;
+    }
+    /* a delimiter: whatever came since the last one is a frame (empty runs are idle fill) */
+    if (rx->overflow) {
+        rx->overflow = 0;
+        rx->len = 0;
+        c->overrun++;
+        return 0;
+    }
+    if (rx->len == 0) return 0;
+    n = bl_cobs_decode(rx->buf, rx->len, rx->buf, rx->cap);
+    rx->len = 0;
+    if (n < 0) {
+        c->cobs++;
+        return 0;
+    }
+    if (n < (long)(BL_SER_HEADER + BL_SER_CRC)) {
+        c->length++;
+        return 0;
+    }
+    crc = (uint16_t)(rx->buf[n - 2] | ((uint16_t)rx->buf[n - 1] << 8));
+    if (bl_crc16(rx->buf, (size_t)n - BL_SER_CRC) != crc) {
+        c->crc++;
+        return 0;
+    }
+    c->frames++;
+    f->type = rx->buf[0];
+    f->seq = (uint16_t)(rx->buf[1] | ((uint16_t)rx->buf[2] << 8));
+    f->payload = rx->buf + BL_SER_HEADER;
+    f->len = (uint16_t)(n - BL_SER_HEADER - BL_SER_CRC);
+    return 1;
+}
+
+int bl_ser_seq_accept(uint16_t *last, uint8_t *have, uint16_t seq, bl_ser_counters *c)
+{
+    uint16_t d;
+    if (!*have) {
+        *have = 1;
+        *last = seq;
+        return 1;
+    }
+    d = (uint16_t)(seq - *last);
+    if (d == 0) {
+        c->dup++;
+        return 0;
+    }
+    if (d >= 0x8000u) {
+        c->order++;
+        return 0;
+    }
+    c->gap += (uint32_t)(d - 1u);
+    *last = seq;
+    return 1;
+}
+
+static void put_u16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static uint16_t get_u16(const uint8_t *p)
+{
+    return (uint16_t)(p[0] | ((uint16_t)p[1] << 8));
+}
+
+void bl_ser_hello_pack(uint8_t *dst, uint8_t role, uint16_t tick_hz, uint16_t sensors_wire,
+                       uint16_t actuators_wire, const uint8_t hash[32])
+{
+    uint8_t i;
+    dst[0] = BL_SER_VERSION;
+    dst[1] = role;
+    put_u16(dst + 2, tick_hz);
+    put_u16(dst + 4, sensors_wire);
+    put_u16(dst + 6, actuators_wire);
+    for (i = 0; i < 32; i++) dst[8 + i] = hash[i];
+}
+
+int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, uint16_t sensors_wire,
+                       uint16_t actuators_wire, const uint8_t hash[32])
+{
+    uint8_t i;
+    if (len != BL_SER_HELLO_SIZE || payload[0] != BL_SER_VERSION) return -1;
+    if (get_u16(payload + 2) != tick_hz || get_u16(payload + 4) != sensors_wire
+        || get_u16(payload + 6) != actuators_wire)
+        return -1;
+    for (i = 0; i < 32; i++)
+        if (payload[8 + i] != hash[i]) return -1;
+    return 0;
+}

@@ -1,0 +1,474 @@
+/* posix_host.c: the PC side of the serial link: runs one program's ticks against a robot on a tty.
+ *
+ * Built with the program's generated C and its bl_serial_layout.h (tools/gen_serial_layout.py);
+ * see docs/serial-protocol.md. One exchange a tick on CLOCK_MONOTONIC: read every byte that
+ * came, tick on the newest good sensor frame, send one actuator frame.
+ */
+#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <time.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include "bl_serial_layout.h"
+
+#define ENC_MAX BL_SER_ENCODED_MAX(BL_PROG_MAX_FRAME)
+
+static volatile sig_atomic_t stop_signal = 0;
+static volatile sig_atomic_t report_request = 0;
+
+static void on_stop(int sig) { stop_signal = sig; }
+static void on_report(int sig) { (void)sig; report_request = 1; }
+
+typedef struct host {
+    int fd;
+    FILE *trace;
+    int64_t t0;
+    uint16_t tx_seq;
+    uint8_t scratch[BL_PROG_MAX_FRAME];
+    uint8_t enc[ENC_MAX];
+    uint8_t rxbuf[ENC_MAX];
+    bl_ser_rx rx;
+    bl_ser_counters c;
+    /* the host's own: ticks, ticks without a new sensor frame, deadlines missed, safe entries */
+    unsigned long ticks, stale, late, safe_entries, skipped, write_errors;
+} host;
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static void usage(FILE *to)
+{
+    fprintf(to,
+            "usage: blc-host [options] DEVICE\n"
+            "Runs program `%s` (%u Hz) on a robot over the serial device DEVICE (docs/serial-protocol.md).\n"
+            "\n"
+            "  --baud N          line speed (default 115200; a pty ignores it)\n"
+            "  --timeout-ms N    no good sensor frame for N ms: command the safe posture (default 200)\n"
+            "  --hello-ms N      wait at most N ms for the robot's hello (default 3000)\n"
+            "  --ticks N         stop after N ticks (default 0: until SIGINT or SIGTERM)\n"
+            "  --trace FILE      log every frame sent and received, one line each, for replay\n"
+            "  --quiet           no progress messages, only errors and the final counters\n"
+            "  --help            this text\n"
+            "\n"
+            "SIGUSR1 prints the fault counters; SIGINT/SIGTERM send the safe posture, then exit.\n"
+            "Exit status: 0 done, 2 usage, 3 device error, 4 no hello, 5 the robot runs another program.\n",
+            BL_PROG_NAME, (unsigned)BL_PROG_TICK_HZ);
+}
+
+static speed_t baud_of(long b)
+{
+    switch (b) {
+    case 9600: return B9600;
+    case 19200: return B19200;
+    case 38400: return B38400;
+    case 57600: return B57600;
+    case 115200: return B115200;
+    case 230400: return B230400;
+    case 460800: return B460800;
+    case 500000: return B500000;
+    case 921600: return B921600;
+    case 1000000: return B1000000;
+    case 2000000: return B2000000;
+    default: return (speed_t)0;
+    }
+}
+
+static int open_device(const char *path, speed_t speed)
+{
+    struct termios tio;
+    int fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd < 0) {
+        if (errno == ENOENT)
+            fprintf(stderr, "error: %s: no such device (is the robot connected, or the serial-robot running?)\n", path);
+        else if (errno == EBUSY)
+            fprintf(stderr, "error: %s: device busy (another program has it open)\n", path);
+        else
+            fprintf(stderr, "error: %s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    /* one driver a line: a second blc-host (or anything using flock) is told, not interleaved */
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        fprintf(stderr, "error: %s: device busy (another program holds it)\n", path);
+        close(fd);
+        return -1;
+    }
+    if (tcgetattr(fd, &tio) != 0) {
+        fprintf(stderr, "error: %s: not a serial device: %s\n", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    cfmakeraw(&tio);
+    tio.c_cflag |= CLOCAL | CREAD;
+    tio.c_cc[VMIN] = 0;
+    tio.c_cc[VTIME] = 0;
+    cfsetispeed(&tio, speed);
+    cfsetospeed(&tio, speed);
+    if (tcsetattr(fd, TCSANOW, &tio) != 0) {
+        fprintf(stderr, "error: %s: cannot set the line to raw %s\n", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    (void)ioctl(fd, TIOCEXCL);
+    tcflush(fd, TCIOFLUSH);
+    return fd;
+}
+
+static void trace_frame(host *h, const char *dir, const uint8_t *p, size_t n)
+{
+    size_t i;
+    if (!h->trace) return;
+    fprintf(h->trace, "%.6f %s ", (double)(now_ns() - h->t0) * 1e-9, dir);
+    for (i = 0; i < n; i++) fprintf(h->trace, "%02x", p[i]);
+    fputc('\n', h->trace);
+}
+
+static void send_frame(host *h, uint8_t type, const uint8_t *payload, size_t n)
+{
+    size_t m = bl_ser_encode(type, h->tx_seq++, payload, n, h->scratch, h->enc), done = 0;
+    int tries = 0;
+    while (done < m) {
+        ssize_t w = write(h->fd, h->enc + done, m - done);
+        if (w > 0) {
+            done += (size_t)w;
+            continue;
+        }
+        if (w < 0 && (errno == EAGAIN || errno == EINTR) && tries++ < 20) {
+            struct pollfd pf = {h->fd, POLLOUT, 0};
+            (void)poll(&pf, 1, 1);
+            continue;
+        }
+        h->write_errors++;
+        break;
+    }
+    trace_frame(h, "tx", h->scratch, BL_SER_HEADER + n + BL_SER_CRC);
+}
+
+static void send_actuators(host *h, uint16_t ack, uint8_t flags, const BL_PROG_ACTUATORS *a)
+{
+    uint8_t p[BL_PROG_ACT_PAYLOAD];
+    p[0] = (uint8_t)(ack & 0xFFu);
+    p[1] = (uint8_t)(ack >> 8);
+    p[2] = flags;
+    bl_ser_pack(&bl_prog_actuators_layout, a, p + BL_SER_ACT_PREFIX);
+    send_frame(h, BL_SER_ACTUATORS, p, sizeof p);
+}
+
+static void send_hello(host *h)
+{
+    uint8_t p[BL_SER_HELLO_SIZE];
+    bl_ser_hello_pack(p, BL_SER_ROLE_CONTROLLER, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
+                      (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash);
+    send_frame(h, BL_SER_HELLO, p, sizeof p);
+}
+
+static void print_counters(const host *h, FILE *to)
+{
+    const bl_ser_counters *c = &h->c;
+    fprintf(to,
+            "blc-host: ticks %lu stale %lu late %lu safe %lu skipped %lu write_errors %lu | frames %lu cobs %lu "
+            "crc %lu length %lu overrun %lu type %lu dup %lu order %lu gap %lu value %lu hello %lu\n",
+            h->ticks, h->stale, h->late, h->safe_entries, h->skipped, h->write_errors, (unsigned long)c->frames,
+            (unsigned long)c->cobs, (unsigned long)c->crc, (unsigned long)c->length, (unsigned long)c->overrun,
+            (unsigned long)c->type, (unsigned long)c->dup, (unsigned long)c->order, (unsigned long)c->gap,
+            (unsigned long)c->value, (unsigned long)c->hello);
+    fflush(to);
+}
+
+/* Reads what is there; calls back for each good frame. Returns -1 when the device went away. */
+typedef void (*frame_fn)(host *h, const bl_ser_frame *f, void *user);
+
+static int drain(host *h, frame_fn fn, void *user)
+{
+    uint8_t buf[256];
+    for (;;) {
+        ssize_t n = read(h->fd, buf, sizeof buf);
+        ssize_t i;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return 0;
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) return -1;
+        if (n == 0) return 0;
+        for (i = 0; i < n; i++) {
+            bl_ser_frame f;
+            if (bl_ser_rx_byte(&h->rx, buf[i], &f, &h->c)) {
+                trace_frame(h, "rx", f.payload - BL_SER_HEADER, (size_t)f.len + BL_SER_HEADER + BL_SER_CRC);
+                fn(h, &f, user);
+            }
+        }
+    }
+}
+
+typedef struct hello_state {
+    int got;        /* 1 matching hello, -1 mismatching */
+    char hash[65];
+} hello_state;
+
+static void on_tick_frame(host *h, const bl_ser_frame *f, void *user);
+
+/* Before the handshake only a hello counts; after it, frames that came in the same read as
+ * the hello (the robot's first reading) go to the tick loop. */
+typedef struct link_state {
+    hello_state hs;
+    void *tick_input;
+} link_state;
+
+static void on_hello_frame(host *h, const bl_ser_frame *f, hello_state *hs)
+{
+    if (f->type != BL_SER_HELLO) return;
+    if (bl_ser_hello_check(f->payload, f->len, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
+                           (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash) == 0) {
+        hs->got = 1;
+        return;
+    }
+    h->c.hello++;
+    hs->got = -1;
+    if (f->len == BL_SER_HELLO_SIZE) {
+        int i;
+        for (i = 0; i < 32; i++) sprintf(hs->hash + 2 * i, "%02x", f->payload[8 + i]);
+    } else {
+        strcpy(hs->hash, "(malformed hello)");
+    }
+}
+
+typedef struct tick_input {
+    BL_PROG_SENSORS sensors;
+    uint16_t last_seq;
+    uint8_t have_seq;
+    int fresh;      /* good new sensor frames this tick */
+} tick_input;
+
+static void on_tick_frame(host *h, const bl_ser_frame *f, void *user)
+{
+    tick_input *in = (tick_input *)user;
+    BL_PROG_SENSORS s;
+    if (f->type == BL_SER_HELLO) return;        /* the robot answering a repeated hello */
+    if (f->type != BL_SER_SENSORS) {
+        h->c.type++;
+        return;
+    }
+    if (f->len != BL_PROG_SENSORS_WIRE) {
+        h->c.length++;
+        return;
+    }
+    if (bl_ser_unpack(&bl_prog_sensors_layout, f->payload, &s) != 0) {
+        h->c.value++;
+        return;
+    }
+    if (!bl_ser_seq_accept(&in->last_seq, &in->have_seq, f->seq, &h->c)) return;
+    if (in->fresh) h->skipped++;     /* two in one tick: the newer one is used */
+    in->sensors = s;
+    in->fresh++;
+}
+
+static void on_frame(host *h, const bl_ser_frame *f, void *user)
+{
+    link_state *ls = (link_state *)user;
+    if (ls->hs.got == 1) on_tick_frame(h, f, ls->tick_input);
+    else on_hello_frame(h, f, &ls->hs);
+}
+
+static void sleep_until(int64_t t)
+{
+    struct timespec ts;
+    ts.tv_sec = (time_t)(t / 1000000000);
+    ts.tv_nsec = (long)(t % 1000000000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR)
+        if (stop_signal) return;
+}
+
+int main(int argc, char **argv)
+{
+    static host h;
+    static BL_PROG_STATE st;
+    static tick_input in;
+    BL_PROG_ACTUATORS act, safe_act;
+
+    const char *dev = NULL, *trace_path = NULL;
+    long baud = 115200, timeout_ms = 200, hello_ms = 3000, max_ticks = 0;
+    int quiet = 0, i, in_safe = 0, rc = 0;
+    int64_t period, next, last_good, t_hello;
+    speed_t speed;
+    struct sigaction sa;
+    link_state ls;
+
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        long *num = NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--quiet")) {
+            quiet = 1;
+            continue;
+        } else if (!strcmp(a, "--baud")) num = &baud;
+        else if (!strcmp(a, "--timeout-ms")) num = &timeout_ms;
+        else if (!strcmp(a, "--hello-ms")) num = &hello_ms;
+        else if (!strcmp(a, "--ticks")) num = &max_ticks;
+        else if (!strcmp(a, "--trace")) {
+            if (++i >= argc) {
+                fprintf(stderr, "error: --trace needs a file\n");
+                return 2;
+            }
+            trace_path = argv[i];
+            continue;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "error: unknown option %s (see --help)\n", a);
+            return 2;
+        } else if (dev) {
+            fprintf(stderr, "error: one DEVICE only, got %s and %s\n", dev, a);
+            return 2;
+        } else {
+            dev = a;
+            continue;
+        }
+        {
+            char *end;
+            if (++i >= argc) {
+                fprintf(stderr, "error: %s needs a number\n", a);
+                return 2;
+            }
+            *num = strtol(argv[i], &end, 10);
+            if (*end || *num < 0) {
+                fprintf(stderr, "error: %s wants a whole number >= 0, got `%s`\n", a, argv[i]);
+                return 2;
+            }
+        }
+    }
+    if (!dev) {
+        usage(stderr);
+        return 2;
+    }
+    speed = baud_of(baud);
+    if (!speed) {
+        fprintf(stderr, "error: --baud %ld is not a standard rate (9600 .. 2000000)\n", baud);
+        return 2;
+    }
+    if (trace_path) {
+        h.trace = fopen(trace_path, "w");
+        if (!h.trace) {
+            fprintf(stderr, "error: %s: cannot write the trace: %s\n", trace_path, strerror(errno));
+            return 2;
+        }
+        fprintf(h.trace, "# blc-host trace: program %s, layout %s, %u Hz; seconds, tx|rx, the frame before COBS in hex (type, seq, payload, crc)\n",
+                BL_PROG_NAME, BL_PROG_LAYOUT_HASH_HEX, (unsigned)BL_PROG_TICK_HZ);
+    }
+    BL_PROG_INIT(&st);
+    BL_PROG_SAFE(&safe_act);
+    act = safe_act;
+    h.fd = open_device(dev, speed);
+    if (h.fd < 0) return 3;
+    h.t0 = now_ns();
+    bl_ser_rx_init(&h.rx, h.rxbuf, (uint16_t)sizeof h.rxbuf);
+
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_report;
+    sigaction(SIGUSR1, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    /* the handshake: hello every 100 ms until the robot's hello says it runs this layout */
+    ls.hs.got = 0;
+    ls.tick_input = &in;
+    t_hello = now_ns();
+    while (!ls.hs.got && !stop_signal) {
+        int64_t t = now_ns();
+        struct pollfd pf = {h.fd, POLLIN, 0};
+        if ((t - t_hello) / 1000000 >= hello_ms) {
+            fprintf(stderr, "error: %s: no hello from the robot in %ld ms\n", dev, hello_ms);
+            print_counters(&h, stderr);
+            return 4;
+        }
+        send_hello(&h);
+        (void)poll(&pf, 1, 100);
+        if (drain(&h, on_frame, &ls) < 0) {
+            fprintf(stderr, "error: %s: the device went away: %s\n", dev, strerror(errno));
+            return 3;
+        }
+    }
+    if (ls.hs.got < 0) {
+        fprintf(stderr, "error: the robot runs a different program or protocol (its layout %s, this "
+                "host's %s `%s`); refusing to drive it\n", ls.hs.hash, BL_PROG_LAYOUT_HASH_HEX, BL_PROG_NAME);
+        print_counters(&h, stderr);
+        return 5;
+    }
+    if (stop_signal) goto stop;
+    if (!quiet)
+        fprintf(stderr, "blc-host: %s runs %s (layout %.16s...), %u Hz\n", dev, BL_PROG_NAME,
+                BL_PROG_LAYOUT_HASH_HEX, (unsigned)BL_PROG_TICK_HZ);
+
+    period = 1000000000 / (int64_t)BL_PROG_TICK_HZ;
+    next = now_ns();
+    last_good = next;
+    while (!stop_signal && (max_ticks == 0 || (long)h.ticks < max_ticks)) {
+        int64_t t;
+        if (drain(&h, on_frame, &ls) < 0) {
+            fprintf(stderr, "error: %s: the device went away: %s\n", dev, strerror(errno));
+            rc = 3;
+            break;
+        }
+        t = now_ns();
+        if (in.fresh) {
+            if (in_safe && !quiet)
+                fprintf(stderr, "blc-host: sensor frames are back after %ld ms; the program drives again\n",
+                        (long)((t - last_good) / 1000000));
+            in_safe = 0;
+            last_good = t;
+            BL_PROG_TICK(&st, &in.sensors, &act);
+            h.ticks++;
+        } else {
+            h.stale++;
+            if (!in_safe && (t - last_good) / 1000000 >= timeout_ms) {
+                in_safe = 1;
+                h.safe_entries++;
+                if (!quiet)
+                    fprintf(stderr, "blc-host: no good sensor frame for %ld ms: commanding the safe posture\n",
+                            (long)((t - last_good) / 1000000));
+            }
+        }
+        in.fresh = 0;
+        /* no new reading: the last command again (a lost actuator frame is repaired next tick) */
+        if (in_safe) send_actuators(&h, in.last_seq, BL_SER_FLAG_SAFE, &safe_act);
+        else send_actuators(&h, in.last_seq, 0, &act);
+        if (report_request) {
+            report_request = 0;
+            print_counters(&h, stderr);
+        }
+        next += period;
+        t = now_ns();
+        if (t > next) {
+            h.late++;
+            if (t - next > period) next = t;     /* far behind: start the clock again from now */
+        }
+        sleep_until(next);
+    }
+stop:
+    if (rc == 0) {
+        int k;
+        /* any stop commands the safe posture, twice, so that one lost frame does not leave the
+         * robot walking */
+        for (k = 0; k < 2; k++) send_actuators(&h, in.last_seq, BL_SER_FLAG_SAFE, &safe_act);
+        tcdrain(h.fd);
+        if (!quiet)
+            fprintf(stderr, "blc-host: %s: sent the safe posture; stopping\n",
+                    stop_signal == SIGINT ? "SIGINT" : stop_signal == SIGTERM ? "SIGTERM" : "done");
+    }
+    print_counters(&h, stderr);
+    if (h.trace) fclose(h.trace);
+    close(h.fd);
+    return rc;
+}

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Build one program for the serial host (blc-host) or the AVR firmware: blc, the layout header, the compiler.
+
+usage: tools/build_target.py host|firmware [--program P.bl] [--out DIR] [--mcu atmega328p]
+Prints the path of what it built (the host binary, or the firmware's .elf).
+"""
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+from tools.gen_serial_layout import generate  # noqa: E402
+
+RUNTIME = os.path.join(ROOT, "runtime_c")
+HOST_CFLAGS = ["-O2", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"]
+AVR_CFLAGS = ["-Os", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-ffunction-sections",
+              "-fdata-sections", "-DF_CPU=16000000UL"]
+
+
+class BuildError(Exception):
+    pass
+
+
+def _run(cmd: list, what: str) -> str:
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    except OSError as e:
+        raise BuildError(f"{what}: cannot run {cmd[0]}: {e}") from None
+    if p.returncode != 0:
+        raise BuildError(f"{what} failed (exit {p.returncode}):\n{(p.stderr or p.stdout).rstrip()}")
+    return p.stdout
+
+
+def blc() -> list:
+    here = os.path.join(os.path.dirname(sys.executable), "blc")
+    if os.path.exists(here):
+        return [here]
+    if shutil.which("blc"):
+        return ["blc"]
+    venv = os.path.join(ROOT, ".venv", "bin", "blc")
+    if os.path.exists(venv):
+        return [venv]
+    raise BuildError("the BL compiler `blc` is not installed (pip install -e . in the repository)")
+
+
+def generate_c(program: str, out: str) -> tuple[str, dict]:
+    """blc the program into out/ (P.c, P.h, P.manifest.json, bl_serial_layout.h); (P.c, manifest)."""
+    if not os.path.isfile(program):
+        raise BuildError(f"program not found: {program}")
+    os.makedirs(out, exist_ok=True)
+    text = _run(blc() + [os.path.abspath(program), "--emit", "manifest"], f"blc --emit manifest {program}")
+    manifest = json.loads(text)
+    name = manifest["program"]
+    c_path = os.path.join(out, f"{name}.c")
+    _run(blc() + [os.path.abspath(program), "-o", c_path], f"blc {program}")
+    with open(os.path.join(out, f"{name}.manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=1, sort_keys=True)
+    with open(os.path.join(out, "bl_serial_layout.h"), "w") as f:
+        f.write(generate(manifest, f"{name}.h", os.path.relpath(program, ROOT)))
+    return c_path, manifest
+
+
+def build_host(program: str, out: str, cc: str | None = None, extra: list | None = None) -> str:
+    c_path, _m = generate_c(program, out)
+    exe = os.path.join(out, "blc-host")
+    cc = cc or os.environ.get("CC", "cc")
+    _run([cc] + HOST_CFLAGS + (extra or []) + ["-I", os.path.join(RUNTIME, "include"), "-I", out, c_path,
+          os.path.join(RUNTIME, "platform", "bl_serial.c"), os.path.join(RUNTIME, "platform", "posix_host.c"),
+          "-o", exe], "building blc-host")
+    return exe
+
+
+def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list | None = None) -> str:
+    if not shutil.which("avr-gcc"):
+        raise BuildError("avr-gcc is not installed (apt-get install -y --no-install-recommends gcc-avr avr-libc)")
+    c_path, m = generate_c(program, out)
+    elf = os.path.join(out, f"{m['program']}-{mcu}.elf")
+    _run(["avr-gcc", f"-mmcu={mcu}"] + AVR_CFLAGS + (extra or []) + ["-I", os.path.join(RUNTIME, "include"),
+          "-I", out, c_path, os.path.join(RUNTIME, "platform", "bl_serial.c"),
+          os.path.join(RUNTIME, "platform", "avr.c"), "-Wl,--gc-sections", "-o", elf], "building the firmware")
+    _run(["avr-objcopy", "-O", "ihex", "-R", ".eeprom", elf, elf[:-4] + ".hex"], "avr-objcopy")
+    return elf
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="build_target.py", description=__doc__.splitlines()[0])
+    ap.add_argument("target", choices=["host", "firmware"])
+    ap.add_argument("--program", default="controllers/tripod.bl")
+    ap.add_argument("--out", default=None, help="default build/host/NAME or build/firmware/NAME")
+    ap.add_argument("--mcu", default="atmega328p")
+    a = ap.parse_args(argv)
+    stem = os.path.splitext(os.path.basename(a.program))[0]
+    out = a.out or os.path.join(ROOT, "build", a.target, stem)
+    try:
+        if a.target == "host":
+            path = build_host(a.program, out)
+        else:
+            path = build_firmware(a.program, out, a.mcu)
+            print(_run(["avr-size", path], "avr-size").rstrip(), file=sys.stderr)
+    except BuildError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(os.path.relpath(path, os.getcwd()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
