@@ -42,7 +42,8 @@ def bare(c: str) -> str:
 
 
 def wide(t: IntT) -> str:
-    return "uint64_t" if t.bits == 64 else "uint32_t"
+    """The unsigned working type that bl_wrap_<t> takes (see bl_runtime.h)."""
+    return "uint64_t" if t.bits == 64 else "uint32_t" if t.bits == 32 else "unsigned int"
 
 
 class Emitter:

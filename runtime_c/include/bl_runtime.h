@@ -84,12 +84,14 @@
     BL_INLINE T bl_max_##N(T a, T b) { return a > b ? a : b; }                              \
     BL_INLINE T bl_clamp_##N(T x, T lo, T hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
-BL_SIGNED_OPS(i8, int8_t, uint8_t, uint32_t, 8, 127)
-BL_SIGNED_OPS(i16, int16_t, uint16_t, uint32_t, 16, 32767)
+/* 8- and 16-bit operations work in `unsigned int` (at least 16 bits, wrapping, and never
+ * promoted to a signed type), which is the fast native width of 8- and 16-bit targets. */
+BL_SIGNED_OPS(i8, int8_t, uint8_t, unsigned int, 8, 127)
+BL_SIGNED_OPS(i16, int16_t, uint16_t, unsigned int, 16, 32767)
 BL_SIGNED_OPS(i32, int32_t, uint32_t, uint32_t, 32, INT32_C(2147483647))
 BL_SIGNED_OPS(i64, int64_t, uint64_t, uint64_t, 64, INT64_C(9223372036854775807))
-BL_UNSIGNED_OPS(u8, uint8_t, uint32_t, 8, 255u)
-BL_UNSIGNED_OPS(u16, uint16_t, uint32_t, 16, 65535u)
+BL_UNSIGNED_OPS(u8, uint8_t, unsigned int, 8, 255u)
+BL_UNSIGNED_OPS(u16, uint16_t, unsigned int, 16, 65535u)
 BL_UNSIGNED_OPS(u32, uint32_t, uint32_t, 32, UINT32_C(4294967295))
 BL_UNSIGNED_OPS(u64, uint64_t, uint64_t, 64, UINT64_C(18446744073709551615))
 BL_ORDER_OPS(i8, int8_t)

@@ -147,7 +147,7 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
             }
         }
         s->m_Bal.cur.avg = bl_div_i32(l_s, INT32_C(6));
-        self->o_corr = bl_wrap_i16((uint32_t)bl_div_i32(s->m_Bal.cur.avg, INT32_C(10)));
+        self->o_corr = bl_wrap_i16((unsigned int)bl_div_i32(s->m_Bal.cur.avg, INT32_C(10)));
         self->s_corr = 1;
     }
 }
