@@ -117,7 +117,7 @@ class _Printer:
         toks = self.toks
         for k, t in enumerate(toks):
             if self.blank_before(k) and not self.cur and self.lines and \
-                    not (self.braces and self.lines[-1][1].endswith("{") and not self.lines[-1][2]):
+                    not self.lines[-1][1].endswith("{"):
                 self.blank = t.text != "}"
             if t.comment:
                 self.comment(k, t)
@@ -129,25 +129,26 @@ class _Printer:
     def comment(self, k: int, t: _Tok):
         prev = self.toks[k - 1] if k else None
         nxt = self.toks[k + 1] if k + 1 < len(self.toks) else None
-        trailing = prev is not None and prev.end_line == t.line and self.cur
+        same_line = prev is not None and prev.end_line == t.line
         if t.kind == "BLOCK_COMMENT" and nxt is not None and nxt.line == t.end_line and \
-                (trailing or not self.cur) and "\n" not in t.text:
+                "\n" not in t.text and (same_line or not self.cur):
             # inline: `a /* why */ + b`
             self.put(t.text, True)
             self.prev = _Tok("COMMENT_INLINE", t.text, t.start, t.end, t.line, t.end_line)
             self.prev_unary = False
             return
-        if trailing:
-            self.newline(trailing=t.text)
-        else:
-            if self.cur:
-                self.newline()
-            self.cur_indent = self.depth + (1 if self.cont else 0)
-            self.lines.append([self.cur_indent, t.text, None, self.blank])
-            self.blank = False
+        if same_line and self.cur:
+            self.newline(trailing=t.text)       # the statement goes on, on the next line
+            return
+        if same_line and self.lines and self.lines[-1][2] is None and self.lines[-1][1]:
+            self.lines[-1][2] = t.text           # after a `;`, `{` or `}` that ended the line
+            return
+        if self.cur:
+            self.newline()
+        self.cur_indent = self.depth + (1 if self.cont else 0)
+        self.lines.append([self.cur_indent, t.text, None, self.blank])
+        self.blank = False
         self.prev = None
-        if self.cur == [] and self.braces and self.braces[-1] == "line":
-            pass
 
     def token(self, k: int, t: _Tok):
         s = t.text
@@ -176,6 +177,7 @@ class _Printer:
             self.qmarks = [0]
             self.newline()
         elif s == "," and not self.brackets and self.braces and self.braces[-1] == "list":
+            self.cont = False
             self.newline()
         elif self.prev is not None:
             self.cont = True
@@ -217,10 +219,6 @@ class _Printer:
         self.prev, self.prev_unary = t, False
         nxt = self.toks[k + 1] if k + 1 < len(self.toks) else None
         if nxt is not None and nxt.text in ("else", ";", ","):
-            return
-        if nxt is not None and nxt.comment and nxt.line == t.end_line:
-            return   # its trailing comment ends the line
-        if kind in ("empty", "line") and self.braces and self.braces[-1] != "block":
             return
         self.cont = False
         self.newline()
