@@ -18,7 +18,9 @@ _FRIENDLY = {
     "NAME": "a name", "INT": "an integer", "FLOAT": "a number", "STRING": "a string",
     "$END": "end of file", "ASSIGN": "`=`", "ADDOP": "`+` or `-`", "MULOP": "`*`, `/` or `%`",
     "CMP": "a comparison", "SHIFT": "`<<` or `>>`", "UNOP": "`!` or `~`",
+    "EXPRESSION": "an expression",
 }
+_EXPR_START = {"INT", "FLOAT", "NAME", "LPAR", "LSQB", "UNOP", "ADDOP", "TRUE", "FALSE", "INDEX"}
 
 
 @functools.lru_cache(maxsize=1)
@@ -65,7 +67,10 @@ def _report_syntax(src: SourceFile, e: UnexpectedInput, rep: Reporter) -> None:
         return
     if isinstance(e, UnexpectedToken):
         tok = e.token
-        expected = sorted(_describe(t) for t in e.expected if not t.startswith("__"))
+        terms = {t for t in e.expected if not t.startswith("__")}
+        if {"INT", "FLOAT", "NAME", "LPAR"} <= terms:  # "an expression", not what starts one
+            terms = (terms - _EXPR_START) | {"EXPRESSION"}
+        expected = sorted(_describe(t) for t in terms)
         if tok.type == "$END":
             pos = len(src.text)
             found = "end of file"
