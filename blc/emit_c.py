@@ -370,6 +370,8 @@ class Emitter:
                       f"uint8_t mod_off[{nm}];"]
         if p.node_count:
             state.append(f"uint32_t win[{p.node_count}];")
+        if p.delayed_sensors:
+            state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
         for m in p.modules:
             state.append(f"{P}_m_{m.name} m_{m.name};")
         for b in p.behaviors:
@@ -614,6 +616,8 @@ class Emitter:
         P, p = self.P, self.p
         L = [f"    {P}_params_default(&s->params);", "    s->tick = 0u;"]
         L += [f"    s->in.{n} = {self.zero(t)};" for n, t, _s in p.sensors]
+        if p.delayed_sensors:
+            L += ["    s->in_prev = s->in;", "    s->in_prev_ok = 0;"]
         L += [f"    s->out.{n} = {v};" for n, v in
               [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]]
         if p.node_count:
@@ -635,8 +639,10 @@ class Emitter:
     def src_expr(self, src: ir.Source, delayed: bool) -> tuple[str, str]:
         """C for (sent?, value) of a message source."""
         if src.kind == "sensor":
-            v = f"s->in.{src.name}" + ("" if src.index is None else f".v[{src.index}]")
-            return "1", v
+            sub = "" if src.index is None else f".v[{src.index}]"
+            if delayed:  # last tick's reading; there is none before tick 1
+                return "s->in_prev_ok", f"s->in_prev.{src.name}{sub}"
+            return "1", f"s->in.{src.name}{sub}"
         ref = self.inst_ref(src.name, src.index)
         if delayed:
             return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}"
@@ -731,8 +737,11 @@ class Emitter:
         P, p = self.P, self.p
         ids = {id(s): k for k, s in enumerate(self.sink_ids())}
         L = [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
-             "    /* 1. latch the sensors */", "    s->in = *in;",
-             "    /* 2. no message has been sent yet this tick */"]
+             "    /* 1. latch the sensors */"]
+        if p.delayed_sensors:
+            L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);"]
+        L += ["    s->in = *in;",
+             "    /* ... and no message has been sent yet this tick */"]
         for b in p.behaviors:
             for x in b.outputs:
                 if b.replicated:
@@ -740,7 +749,7 @@ class Emitter:
                              f"s->b_{b.name}[k].s_{x.name} = 0; }}")
                 else:
                     L.append(f"    s->b_{b.name}.s_{x.name} = 0;")
-        L.append("    /* 3. behaviors in schedule order: deliver inputs, run rules, filter outputs */")
+        L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
         mod_of = {b.name: b.module for b in p.behaviors}
         for inst in p.schedule:
             b = self.behs[inst.behavior]
@@ -766,11 +775,11 @@ class Emitter:
                     L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
                                       ids[id(sink)], "        ", start_got=f"self->s_{x.name}")
             L.append("    }")
-        L.append("    /* 4. actuators: arbitration and nodes, holding the last value */")
+        L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
         for sink in p.act_sinks:
             target = f"s->out.{sink.name}" + ("" if sink.index is None else f".v[{sink.index}]")
             L += self.deliver(sink, target, None, ids[id(sink)], "    ")
-        L.append("    /* 5. timers and counters of active behaviors advance */")
+        L.append("    /* 4. timers and counters of running behaviors advance */")
         for b in p.behaviors:
             lines = []
             for t in b.timers:
@@ -785,11 +794,11 @@ class Emitter:
                 L.append(f"    if ({cond}) {{ {P}_b_{b.name} *self = &{self.inst_ref(b.name, i)};")
                 L += ["        " + x for x in lines]
                 L.append("    }")
-        L.append("    /* 6. delayed wires see this tick's messages next tick */")
+        L.append("    /* 5. delayed wires see this tick's messages next tick */")
         for (bn, i, port) in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2])):
             ref = self.inst_ref(bn, i)
             L += [f"    {ref}.d_{port} = {ref}.o_{port};", f"    {ref}.ds_{port} = {ref}.s_{port};"]
-        L.append("    /* 7. module activation requests take effect for the next tick */")
+        L.append("    /* 6. module activation requests take effect for the next tick */")
         for sink in p.mod_sinks:
             k = self.mod_index[sink.name]
             for x in sink.inbound:
@@ -806,5 +815,5 @@ class Emitter:
             L.append(f"    s->mod_off[{k}] = 0;")
             if m.vars:
                 L.append(f"    s->m_{m.name}.prev = s->m_{m.name}.cur;")
-        L += ["    /* 8. write the actuators */", "    *out = s->out;", "    s->tick++;"]
+        L += ["    /* 7. write the actuators */", "    *out = s->out;", "    s->tick++;"]
         return L

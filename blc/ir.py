@@ -336,6 +336,7 @@ class Program:
     mod_sinks: list      # [Sink] module activation wires
     delayed_outputs: set  # {(behavior, index, port)} read by some delayed connection
     node_count: int = 0
+    delayed_sensors: bool = False  # some delayed connection reads a sensor: keep last tick's
 
 
 # ---- the stable text dump ---------------------------------------------------------------

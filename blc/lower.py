@@ -26,7 +26,8 @@ def build_program(d, params, sensors, actuators, functions, behaviors, modules, 
         sensors=sensors, actuators=actuators, functions=functions, behaviors=behaviors,
         modules=modules, schedule=net.schedule, in_sinks=net.in_sinks,
         out_sinks=net.out_sinks, act_sinks=act_sinks, mod_sinks=mod_sinks,
-        delayed_outputs=net.delayed_outputs, node_count=net.node_count)
+        delayed_outputs=net.delayed_outputs, node_count=net.node_count,
+        delayed_sensors=net.delayed_sensors)
     prog.types = _types_in_order(prog)
     del by_name
     return prog

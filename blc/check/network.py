@@ -19,6 +19,7 @@ class Net:
     mod_sinks: dict = field(default_factory=dict)
     schedule: list = field(default_factory=list)
     delayed_outputs: set = field(default_factory=set)
+    delayed_sensors: bool = False
     node_count: int = 0
 
 
@@ -221,6 +222,8 @@ class _NetChecker:
                 self.seen_wires[key] = w.span
                 if w.delayed and src.kind == "out":
                     self.net.delayed_outputs.add((src.name, src.index, src.port))
+                if w.delayed and src.kind == "sensor":
+                    self.net.delayed_sensors = True
                 sink.inbound.append(ir.Inbound(src, prio, w.delayed, self.order, w.span))
                 self.order += 1
                 self.edge(src, sink, w.delayed, w.span)
@@ -242,6 +245,8 @@ class _NetChecker:
         sink = self.sink(tgt, allow_out=True)
         if s.delayed and ctrl.kind == "out":
             self.net.delayed_outputs.add((ctrl.name, ctrl.index, ctrl.port))
+        if s.delayed and ctrl.kind == "sensor":
+            self.net.delayed_sensors = True
         node = ir.Node(self.net.node_count, s.kind, ctrl, ticks, s.delayed, s.span)
         self.net.node_count += 1
         sink.nodes.append(node)

@@ -227,11 +227,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* 2. no message has been sent yet this tick */
+    /* ... and no message has been sent yet this tick */
     { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_beta = 0; }
     { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_pass = 0; }
     s->b_Avg.s_corr = 0;
-    /* 3. behaviors in schedule order: deliver inputs, run rules, filter outputs */
+    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     if (1) { /* Leg[0] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[0];
         { /* Leg[0].load */
@@ -429,7 +429,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         }
         legs_b_Avg_run(s, self, 0);
     }
-    /* 4. actuators: arbitration and nodes, holding the last value */
+    /* 3. actuators: arbitration and nodes, holding the last value */
     { /* beta[0] */
         uint8_t got = 0;
         int32_t who = -1;
@@ -544,7 +544,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (got) s->out.beta.v[5] = val;
         BL_DELIVERED(18, got, who);
     }
-    /* 5. timers and counters of active behaviors advance */
+    /* 4. timers and counters of running behaviors advance */
     if (1) { legs_b_Leg *self = &s->b_Leg[0];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
@@ -569,7 +569,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
     }
-    /* 6. delayed wires see this tick's messages next tick */
+    /* 5. delayed wires see this tick's messages next tick */
     s->b_Leg[0].d_pass = s->b_Leg[0].o_pass;
     s->b_Leg[0].ds_pass = s->b_Leg[0].s_pass;
     s->b_Leg[1].d_pass = s->b_Leg[1].o_pass;
@@ -582,7 +582,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     s->b_Leg[4].ds_pass = s->b_Leg[4].s_pass;
     s->b_Leg[5].d_pass = s->b_Leg[5].o_pass;
     s->b_Leg[5].ds_pass = s->b_Leg[5].s_pass;
-    /* 7. module activation requests take effect for the next tick */
+    /* 6. module activation requests take effect for the next tick */
     if (s->mod_off[0]) s->mod_active[0] = 0;
     else if (s->mod_on[0] && !s->mod_active[0]) {
         s->mod_active[0] = 1;
@@ -590,7 +590,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     s->mod_on[0] = 0;
     s->mod_off[0] = 0;
     s->m_Bal.prev = s->m_Bal.cur;
-    /* 8. write the actuators */
+    /* 7. write the actuators */
     *out = s->out;
     s->tick++;
 }

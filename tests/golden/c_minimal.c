@@ -96,9 +96,9 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* 2. no message has been sent yet this tick */
+    /* ... and no message has been sent yet this tick */
     s->b_Blink.s_light = 0;
-    /* 3. behaviors in schedule order: deliver inputs, run rules, filter outputs */
+    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     if (1) { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
         { /* Blink.pressed */
@@ -116,7 +116,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
         }
         minimal_b_Blink_run(s, self, 0);
     }
-    /* 4. actuators: arbitration and nodes, holding the last value */
+    /* 3. actuators: arbitration and nodes, holding the last value */
     { /* led */
         uint8_t got = 0;
         int32_t who = -1;
@@ -129,15 +129,15 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
         if (got) s->out.led = val;
         BL_DELIVERED(1, got, who);
     }
-    /* 5. timers and counters of active behaviors advance */
+    /* 4. timers and counters of running behaviors advance */
     if (1) { minimal_b_Blink *self = &s->b_Blink;
         self->x_hold = 0;
         if (self->t_hold != 0u) { self->t_hold--; if (self->t_hold == 0u) self->x_hold = 1; }
         self->ticks++;
     }
-    /* 6. delayed wires see this tick's messages next tick */
-    /* 7. module activation requests take effect for the next tick */
-    /* 8. write the actuators */
+    /* 5. delayed wires see this tick's messages next tick */
+    /* 6. module activation requests take effect for the next tick */
+    /* 7. write the actuators */
     *out = s->out;
     s->tick++;
 }
