@@ -28,6 +28,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=1,
                    help="run seeds SEED..SEED+N-1 in one process; pictures are of the first")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--trace", action="store_true",
+                   help="build the .bl program with -DBL_TRACE and write trace.csv and trace.vcd")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     return p
 
@@ -67,7 +69,11 @@ def run(args) -> int:
         heat.append((x, y, z, s))
     sc = Scenario(args.terrain, parse_params(args.terrain_params), args.seed, args.noise, args.latency_ms,
                   (args.cmd_speed, args.cmd_turn, args.gait), tuple(heat), args.model)
-    ctrl = make_controller(args.program)
+    if args.trace:
+        from .trace import traced
+        ctrl = traced(args.program)
+    else:
+        ctrl = make_controller(args.program)
     ep = Episode(ctrl, sc)
     rec = None
     if args.video:
@@ -105,6 +111,8 @@ def run(args) -> int:
     p = os.path.join(args.out, "trajectory.png")
     plots.trajectory(tr, p, title=f"{title}: {m['forward_speed_cm_s']:.2f} cm/s forward, top view")
     written.append(p)
+    if args.trace:
+        written += ctrl.log.write(args.out)
     if rec is not None:
         written.append(rec.write(os.path.join(args.out, "video.mp4")))
         rec.close()
@@ -158,6 +166,9 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "view":
         return view(argv[1:])
+    if argv and argv[0] == "replay":
+        from .trace import replay_main
+        return replay_main(argv[1:])
     if argv and argv[0] == "serial-robot":
         from .serial_robot import main as serial_robot_main
         return serial_robot_main(argv[1:])

@@ -1,0 +1,82 @@
+"""Traces of a BL_TRACE build: deliveries and windows per tick, VCD and CSV, replay bit for bit."""
+import ctypes
+import re
+
+import pytest
+
+from blc.binding import load
+from sim_harness import trace as T
+
+from .conftest import PROGRAMS
+
+
+@pytest.fixture(scope="module")
+def net_log(tmp_path_factory):
+    """net.bl for 10 ticks, trig sending at tick 3 only (tests/run/test_suppress.py's model)."""
+    c = load(str(PROGRAMS / "net.bl"), str(tmp_path_factory.mktemp("net")), trace=True)
+    log = T.TraceLog(c.man)
+    log.attach(c.lib, ctypes.addressof(c._state))
+    for t in range(10):
+        c.tick(a=t, b=100 + t, trig=(t == 3))
+        log.tick(bytes(c.sensors), bytes(c.actuators))
+    return log
+
+
+def column(log, name):
+    return [r[name] for r in log.rows()]
+
+
+def test_who_won_each_tick(net_log):
+    # Sink.v: b @20 beats Src[*].y @10; Ctl.s at tick 3 opens a 4-tick window, 3..6, in which
+    # only the suppressor's own message (tick 3) arrives
+    assert column(net_log, "d:Sink.v") == ["b"] * 3 + ["suppress by Ctl.s", "", "", ""] + ["b"] * 3
+    # Src[1].y, an output: inhibited by Ctl.busy for 30 ms = 3 ticks, 3..5
+    assert column(net_log, "d:Src[1].y") == ["self"] * 3 + [""] * 3 + ["self"] * 4
+    # out1: the delayed suppressor sees tick 3's message at 4 and holds 2 ticks, 4..5
+    assert column(net_log, "d:out1") == (["Sink.o"] * 4 + ["suppress by Ctl.s", "", ""]
+                                         + ["Sink.o"] * 3)
+    assert column(net_log, "a:out1") == [100, 101, 102, -1, -1, -1, -1, 107, 108, 109]
+    assert column(net_log, "s:trig") == [0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+    assert column(net_log, "d:outs[1]") == ["Src[0].z"] * 10     # resolve max: the first wire
+
+
+def test_csv_and_vcd(net_log, tmp_path):
+    csv_path, vcd_path = net_log.write(str(tmp_path))
+    rows = T.read_csv(csv_path)
+    assert len(rows) == 10 and rows[3]["d:Sink.v"] == "suppress by Ctl.s"
+    assert list(rows[0])[:4] == ["tick", "s:a", "s:b", "s:trig"]
+    vcd = open(vcd_path).read()
+    head, body = vcd.split("$enddefinitions $end\n")
+    ids = dict(re.findall(r"\$var \w+ \d+ (\S+) (\S+) \$end", head)[k][::-1]
+               for k in range(head.count("$var")))
+    assert {"a", "b", "trig", "out1", "outs_0", "Sink__v", "Src_1__y"} <= set(ids)
+    assert "$timescale 1 us $end" in head and "Sink.v: 1=b," in head
+    times = [int(x) for x in re.findall(r"^#(\d+)$", body, re.M)]
+    assert times == sorted(times) and times[0] == 0 and times[-1] == 90000
+    # Sink.v is 200 + node 0 at tick 3 (30 ms), nothing at 40 ms
+    parts = re.split(r"^#(\d+)\n", body, flags=re.M)[1:]
+    at = dict(zip(parts[::2], parts[1::2]))
+    assert f"b{200:b} {ids['Sink__v']}\n" in at["30000"]
+    assert f"b0 {ids['Sink__v']}\n" in at["40000"]
+
+
+def test_replay_equals_the_run_bit_for_bit(tmp_path):
+    """A simulated episode with sensor noise, traced; its sensors through the C alone."""
+    pytest.importorskip("mujoco")
+    from sim_harness.loop import Episode, Scenario
+    ctl = T.traced(str(PROGRAMS / "reflex.bl"), str(tmp_path / "build"))
+    Episode(ctl, Scenario("wall", {}, seed=3, noise=1.0)).run(1.5)
+    log = ctl.log
+    assert len(log.sensors) == 150
+    csv_path, _vcd = log.write(str(tmp_path / "run"))
+    rows = T.read_csv(csv_path)
+    states = {r["state:Leg[0]"] for r in rows}
+    assert states == {"Down", "Up"}                               # the legs stepped
+    assert any(r["d:beta[0]"] == "suppress by Back.beta" for r in rows)  # a whisker flip
+    plain = load(str(PROGRAMS / "reflex.bl"), str(tmp_path / "plain"))   # no BL_TRACE
+    assert T.replay_bytes(plain, log.sensors) == log.actuators
+    assert T.replay_mismatches(plain, rows) == []
+    # the replay is not vacuous: other sensors give other actuators
+    rows[40]["s:force_beta[2]"] = "1000"
+    rows[41]["s:whisker[0]"] = "1"
+    assert T.replay_mismatches(plain, rows) != []
