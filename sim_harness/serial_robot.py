@@ -36,6 +36,26 @@ def _scale(t: dict) -> float:
     return float(2 ** t["frac_bits"]) if t["kind"] == "fixed" else 1.0
 
 
+def sensor_fields(manifest: dict) -> list:
+    """(name, fixed-point scale) of each sensor the program reads; all must be the robot's."""
+    out = []
+    for f in manifest["sensors"]["fields"]:
+        if f["name"] not in SENSOR_SHAPES:
+            raise ControllerError(f"the program reads sensor `{f['name']}`, which the simulated "
+                                  f"Genghis II does not have")
+        out.append((f["name"], _scale(f["type"])))
+    return out
+
+
+def pack_sensors(prog: sp.Program, fields: list, analog, switches) -> bytes:
+    """One tick's readings (sensors.read_vec) as a SENSORS payload."""
+    r = as_dict(analog, switches, [n for n, _s in fields])
+    rec = prog.sensors.zeros()
+    for name, scale in fields:
+        rec[name] = r[name] if scale == 1.0 else np.rint(np.asarray(r[name], float) * scale)
+    return prog.sensors.pack(rec)
+
+
 def parse_faults(text: str) -> dict:
     """`drop=P,corrupt=P,trunc=P,dup=P,delay=P,byte_drop=P,garbage=P,in_corrupt=P,blackout=A:B`."""
     known = {"drop", "corrupt", "trunc", "dup", "delay", "byte_drop", "garbage", "in_corrupt", "blackout"}
@@ -136,12 +156,7 @@ class SerialRobot:
         self.refused = 0
         self.k = 0
         self.max_ticks, self.done = 0, False
-        self._fields = []
-        for f in manifest["sensors"]["fields"]:
-            if f["name"] not in SENSOR_SHAPES:
-                raise ControllerError(f"the program reads sensor `{f['name']}`, which the simulated "
-                                      f"Genghis II does not have")
-            self._fields.append((f["name"], _scale(f["type"])))
+        self._fields = sensor_fields(manifest)
         acts = {f["name"]: f for f in manifest["actuators"]["fields"]}
         for req in ("alpha", "beta"):
             if req not in acts:
@@ -152,12 +167,7 @@ class SerialRobot:
 
     # -- one direction each ---------------------------------------------------------------------
     def sensor_payload(self) -> bytes:
-        analog, sw = self.ep.sensors.read_vec(self.ep.d)
-        r = as_dict(analog, sw, [n for n, _s in self._fields])
-        rec = self.prog.sensors.zeros()
-        for name, scale in self._fields:
-            rec[name] = r[name] if scale == 1.0 else np.rint(np.asarray(r[name], float) * scale)
-        b = self.prog.sensors.pack(rec)
+        b = pack_sensors(self.prog, self._fields, *self.ep.sensors.read_vec(self.ep.d))
         self.sensor_log.append(b)
         return b
 
@@ -231,7 +241,7 @@ class SerialRobot:
         self.max_ticks, self.done = max_ticks, False
         t_last = time.monotonic()
         while not self.done:
-            limit = idle_s if self.linked else wait_s
+            limit = idle_s if (self.linked or self.refused) else wait_s
             r, _, _ = select.select([fd], [], [], 0.05)
             if not r:
                 if time.monotonic() - t_last > limit:
@@ -254,10 +264,10 @@ class SerialRobot:
         p = os.path.join(folder, "serial_robot.npz")
         n = len(self.rows["pos"])
         np.savez(p, pos=np.array(self.rows["pos"]).reshape(n, 3), quat=np.array(self.rows["quat"]).reshape(n, 4),
-                 alpha=np.array(self.rows["alpha"]).reshape(n, -1), beta=np.array(self.rows["beta"]).reshape(n, -1),
+                 alpha=np.array(self.rows["alpha"]).reshape(n, 6), beta=np.array(self.rows["beta"]).reshape(n, 6),
                  flags=np.array(self.rows["flags"], np.int64), ack=np.array(self.rows["ack"], np.int64),
                  t_wall=np.array(self.rows["t_wall"]),
-                 sensors=np.frombuffer(b"".join(self.sensor_log), np.uint8).reshape(len(self.sensor_log), -1))
+                 sensors=np.frombuffer(b"".join(self.sensor_log), np.uint8).reshape(len(self.sensor_log), self.prog.sensors.wire_size))
         with open(os.path.join(folder, "serial_robot.json"), "w") as f:
             json.dump({"ticks": n, "counters": self.count, "faults": self.faults.done,
                        "program": self.prog.manifest["program"]}, f, indent=1, sort_keys=True)

@@ -57,6 +57,11 @@ def generate(manifest: dict, header: str, source: str = "") -> str:
     for i in range(0, 32, 8):
         out.append("    " + ", ".join(f"0x{b:02x}" for b in h[i:i + 8]) + ",")
     out.append("};")
+    out.append("/* which of the robot's sensors and actuators the program has, for a platform's HAL */")
+    for f in manifest["sensors"]["fields"]:
+        out.append(f"#define BL_PROG_HAS_SENSOR_{f['name']} 1")
+    for f in manifest["actuators"]["fields"]:
+        out.append(f"#define BL_PROG_HAS_ACTUATOR_{f['name']} 1")
     out.append("")
     out += runs_c("sensors", c["sensors"], prog.sensors)
     out.append("")
