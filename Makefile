@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all test sim bench eval view clean
+.PHONY: all test sim bench eval view clean host firmware
 
 all: test
 
@@ -18,7 +18,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 sim: $(STAMP)
-	$(PY) -m sim_harness --program controllers/tripod.bl --terrain flat --seed 0 --duration 20 --out out/sim
+	$(PY) -m sim_harness --program controllers/walk.bl --terrain flat --seed 0 --duration 20 --out out/sim
 
 bench: $(STAMP)
 	$(PY) bench/compile_speed.py
@@ -26,6 +26,15 @@ bench: $(STAMP)
 
 view: $(STAMP)
 	$(PY) -m sim_harness view --program controllers/tripod.bl
+
+# The serial host driver and the AVR firmware for one program (docs/serial-protocol.md).
+PROGRAM ?= controllers/tripod.bl
+MCU ?= atmega328p
+host: $(STAMP)
+	$(PY) tools/build_target.py host --program $(PROGRAM)
+
+firmware: $(STAMP)
+	$(PY) tools/build_target.py firmware --program $(PROGRAM) --mcu $(MCU)
 
 clean:
 	rm -rf build out .pytest_cache
