@@ -1,0 +1,188 @@
+"""controllers/walk.bl in the simulator: properties of Porta & Celaya's controller, not exact numbers."""
+import os
+
+import mujoco
+import numpy as np
+import pytest
+
+from sim_harness import metrics
+from sim_harness.controller import ControllerError, find_blc, load_program
+from sim_harness.loop import Episode, Scenario
+from sim_harness.sensors import ANALOG_SLICES
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+RING_NEXT = [1, 2, 5, 0, 3, 4]
+NEIGHBOURS = [(i, RING_NEXT[i]) for i in range(6)]
+
+try:
+    find_blc()
+    HAVE_BLC = True
+except ControllerError:
+    HAVE_BLC = False
+pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+
+LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active")
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
+
+
+class Run:
+    """Ticks one episode by hand, recording the program's lights, servo commands and the truth."""
+
+    def __init__(self, ctrl, sc, params=None):
+        self.c = ctrl.clone()
+        self.ep = Episode(self.c, sc)
+        for k, v in (params or {}).items():     # after Episode: P_init resets parameters
+            self.c.params()[k] = v
+        self.rec = {k: [] for k in LIGHTS + ("body_reflexes", "alpha", "beta", "pos", "quat", "feet")}
+
+    def run(self, seconds):
+        ep, c, rec = self.ep, self.c, self.rec
+        for _ in range(int(round(seconds * 100))):
+            r = ep.sensors.read_vec(ep.d)
+            a, b = c.tick_vec(*r)
+            ep.servo(a, b)
+            mujoco.mj_step(ep.m, ep.d, nstep=ep.nstep)
+            for k in LIGHTS:
+                rec[k].append(np.array(c.actuator(k), dtype=bool))
+            rec["body_reflexes"].append(int(c.actuator("body_reflexes")))
+            rec["alpha"].append(np.array(a, dtype=float))
+            rec["beta"].append(np.array(b, dtype=float))
+            t = ep.sensors.truth(ep.d)
+            rec["pos"].append(t["pos"])
+            rec["quat"].append(t["quat"])
+            rec["feet"].append(t["feet"])
+        return self
+
+    def command(self, speed=None, turn=None):
+        """Change cmd_speed / cmd_turn mid-episode (the joystick moves)."""
+        raw = self.ep.sensors._raw
+        if speed is not None:
+            raw[ANALOG_SLICES["cmd_speed"]] = speed
+        if turn is not None:
+            raw[ANALOG_SLICES["cmd_turn"]] = turn
+
+    def __getitem__(self, k):
+        return np.array(self.rec[k])
+
+    def heading_deg(self):
+        return float(np.degrees(np.unwrap(metrics.yaw_of(self["quat"])))[-1]
+                     - np.degrees(metrics.yaw_of(self["quat"][:1]))[0])
+
+
+def onsets(flags):
+    f = np.asarray(flags, bool)
+    return int(f[0]) + int(np.count_nonzero(f[1:] & ~f[:-1]))
+
+
+@pytest.fixture(scope="module")
+def flat(walk):
+    return Run(walk, Scenario("flat")).run(6.0)
+
+
+def test_never_two_neighbour_legs_stepping_at_once(flat):
+    st = flat["stepping"]
+    for a, b in NEIGHBOURS:
+        assert not (st[:, a] & st[:, b]).any(), (a, b)
+    # and in the physics: neighbours both off the ground only in brief contact flickers
+    air = ~flat["feet"]
+    both = np.mean([(air[:, a] & air[:, b] & st[:, a] & st[:, b]).mean() for a, b in NEIGHBOURS])
+    assert both == 0.0
+
+
+def test_every_leg_keeps_stepping(flat):
+    st = flat["stepping"]
+    for leg in range(6):
+        assert onsets(st[:, leg]) >= 4, leg
+        assert onsets(st[300:, leg]) >= 2, leg      # still stepping in the second half
+
+
+def test_tripod_emerges_from_fig5_tokens(flat):
+    st = flat["stepping"]
+    first = np.argmax(st.any(axis=1))
+    assert list(np.nonzero(st[first])[0]) == [4]    # Fig. 5: only leg 4 may step first
+    s = st[150:]
+    # after the start the tripods {0, 2, 4} and {1, 3, 5} step together, in turn
+    assert (s[:, 0] == s[:, 2]).mean() > 0.8 and (s[:, 2] == s[:, 4]).mean() > 0.8
+    assert (s[:, 1] == s[:, 3]).mean() > 0.8 and (s[:, 3] == s[:, 5]).mean() > 0.8
+    assert (s[:, 0] & s[:, 1]).mean() == 0.0
+    x = flat["pos"][:, 0]
+    assert (x[-1] - x[0]) * 100 > 15.0              # it walks forward
+
+
+def test_a_raised_leg_is_helped_by_the_balances(flat):
+    """3.2: while leg 4 makes the first step the height balance extends the other legs (lifting
+    the body) and the roll balance extends the legs on the raised leg's side more."""
+    st, b = flat["stepping"], flat["beta"]
+    first_end = np.argmax(~st[5:, 4]) + 5            # leg 4's first step ends
+    k = int(np.argmax(b[:first_end, 4]))            # leg 4 at the top of its lift
+    others = b[k, [0, 1, 2, 3, 5]]
+    assert b[k, 4] > 200 and others.mean() < -5
+    assert b[k, [3, 5]].mean() < b[k, [0, 1, 2]].mean() - 10
+
+
+def test_backward_and_instant_reversal(walk):
+    r = Run(walk, Scenario("flat")).run(3.0)
+    last = r["stepping"][-60:].any(axis=0)
+    x0 = r["pos"][-1, 0]
+    r.command(speed=-100)
+    r.run(3.0)
+    x1 = r["pos"][-1, 0]
+    assert (x1 - x0) * 100 < -8.0                     # it now walks backwards
+    st = r["stepping"][300:]
+    assert not any((st[:, a] & st[:, b]).any() for a, b in NEIGHBOURS)
+    # the first legs to step after the flip undo recent steps: they are among those that just stepped
+    after = np.nonzero(st.any(axis=1))[0][0]
+    assert after < 60 and set(np.nonzero(st[after])[0]) <= set(np.nonzero(last)[0])
+
+
+def test_turn_in_place(walk):
+    r = Run(walk, Scenario("flat", commands=(0, 100, 0))).run(5.0)
+    assert r.heading_deg() > 60.0                     # counter-clockwise: cmd_turn > 0 is left
+    d = np.linalg.norm(r["pos"][-1, :2] - r["pos"][0, :2]) * 100
+    assert d < 5.0
+    r = Run(walk, Scenario("flat", commands=(0, -100, 0))).run(5.0)
+    assert r.heading_deg() < -60.0
+
+
+def test_movement_generation_alone_walks_on_flat_ground(walk):
+    r = Run(walk, Scenario("flat"), params={"mg_only": 1}).run(4.0)
+    assert not r["land_active"].any()                 # terrain adaptation is off
+    assert (r["pos"][-1, 0] - r["pos"][0, 0]) * 100 > 20.0
+
+
+def test_land_fires_over_a_hole(walk):
+    r = Run(walk, Scenario("hole", {"d": 0.06, "leg": 0}, commands=(0, 0, 0))).run(3.0)
+    assert r["land_active"][:, 0].any()
+
+
+def test_search_and_descendent_step_adaptation_fire_in_a_deep_hole(walk):
+    r = Run(walk, Scenario("hole", {"d": 0.12, "leg": 0, "size": 0.12}, commands=(0, 0, 0))).run(4.0)
+    assert r["search_active"][:, 0].any()
+    assert r["descent_active"].any()
+
+
+def test_skip_fires_at_an_obstacle(walk):
+    r = Run(walk, Scenario("obstacle", {"h": 0.08, "leg": 0, "ahead": 0.01}),
+            params={"step_lift": 150, "skip_force": 130}).run(4.0)
+    assert r["skip_fired"].any()
+
+
+def test_slope_adaptation_fires_on_a_slope(walk):
+    r = Run(walk, Scenario("slope", {"a": 10.0}, commands=(0, 0, 0))).run(1.0)
+    assert all(b & 1 for b in r["body_reflexes"][50:])
+    assert r["alpha"][-1].mean() < -30                 # legs moved backward going up
+
+
+def test_height_and_pitch_modification_fires_on_a_rock(walk):
+    r = Run(walk, Scenario("rock", {"h": 0.085}, commands=(0, 0, 0))).run(2.0)
+    assert any(b & 2 for b in r["body_reflexes"])
+
+
+def test_steps_anticipation_and_wall_avoidance_fire_at_a_wall(walk):
+    r = Run(walk, Scenario("wall", {"dist": 0.05, "angle": 20.0})).run(8.0)
+    br = r["body_reflexes"]
+    assert any(b & 8 for b in br) and any(b & 16 for b in br)
