@@ -1,0 +1,42 @@
+/* fuzz_rx.c: the frame decoder under a fuzzer: bytes in, every good frame unpacked; counters out.
+ * As a library (ctypes): bl_fuzz_feed. As a program (AFL++ or a sanitizer run): stdin is one input. */
+#include <stdio.h>
+#include "bl_serial_layout.h"
+
+#define ENC BL_SER_ENCODED_MAX(BL_PROG_MAX_FRAME)
+
+long bl_fuzz_feed(const uint8_t *p, size_t n, uint32_t *counts);
+long bl_fuzz_feed(const uint8_t *p, size_t n, uint32_t *counts)
+{
+    uint8_t buf[ENC];
+    bl_ser_rx rx;
+    bl_ser_counters c = {0};
+    bl_ser_frame f;
+    BL_PROG_SENSORS s;
+    uint16_t last = 0;
+    uint8_t have = 0;
+    long used = 0;
+    size_t i;
+    bl_ser_rx_init(&rx, buf, (uint16_t)sizeof buf);
+    for (i = 0; i < n; i++) {
+        if (!bl_ser_rx_byte(&rx, p[i], &f, &c)) continue;
+        if (f.type != BL_SER_SENSORS) { c.type++; continue; }
+        if (f.len != BL_PROG_SENSORS_WIRE) { c.length++; continue; }
+        if (bl_ser_unpack(&bl_prog_sensors_layout, f.payload, &s) != 0) { c.value++; continue; }
+        if (bl_ser_seq_accept(&last, &have, f.seq, &c)) used++;
+    }
+    if (counts) {
+        const uint32_t *q = &c.frames;
+        for (i = 0; i < sizeof c / sizeof c.frames; i++) counts[i] = q[i];
+    }
+    return used;
+}
+
+#ifdef BL_FUZZ_MAIN
+int main(void)
+{
+    static uint8_t in[1 << 16];
+    size_t n = fread(in, 1, sizeof in, stdin);
+    return bl_fuzz_feed(in, n, NULL) < 0;
+}
+#endif
