@@ -127,7 +127,7 @@ def compile_to_library(bl_path: str, workdir: str | None = None, cc: str = "gcc"
 
 class TraceEvent(ctypes.Structure):
     _fields_ = [("tick", ctypes.c_uint32), ("kind", ctypes.c_uint16), ("what", ctypes.c_uint16),
-                ("who", ctypes.c_int32)]
+                ("who", ctypes.c_int32), ("value", ctypes.c_int64)]
 
 
 TRACE_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.POINTER(TraceEvent))
@@ -173,6 +173,8 @@ class Controller:
         sinks = self.man["trace"]["sinks"]
         insts = {i["id"]: i for i in self.man["trace"]["instances"]}
 
+        tr = self.man["trace"]
+
         def on_event(_user, ev):
             e = ev.contents
             if e.kind == 1:
@@ -181,11 +183,22 @@ class Controller:
                     node = next(n for n in sink["nodes"] if n["id"] == e.who - TRACE_NODE)
                     src = f"{node['kind']} by {node['by']}"
                 else:
-                    src = sink["from"][e.who] if e.who >= 0 else "?"
+                    src = sink["from"][e.who] if e.who >= 0 else "self"
                 events.append((e.tick, "deliver", sink["sink"], src))
             elif e.kind == 2:
                 inst = insts[e.what]
                 events.append((e.tick, "state", inst["instance"], inst["states"][e.who]))
+            elif e.kind == 3:
+                events.append((e.tick, "window", e.what, e.who))
+            elif e.kind == 4:
+                events.append((e.tick, "send", tr["outputs"][e.what], e.value))
+            elif e.kind == 5:
+                inst = insts[e.what]
+                what = ("start", "stop", "expire")[e.who % 4]
+                events.append((e.tick, "timer", inst["instance"], inst["timers"][e.who // 4],
+                               what))
+            elif e.kind == 6:
+                events.append((e.tick, "module", tr["modules"][e.what], bool(e.who)))
 
         self._trace_cb = TRACE_FN(on_event)  # keep a reference for the library's lifetime
         fn = getattr(self.lib, self.man["c"]["set_trace"])

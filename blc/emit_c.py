@@ -297,12 +297,18 @@ class Emitter:
             return [f"{ind}return;" if s.value is None else
                     f"{ind}return {self.expr(s.value, cx)};"]
         if isinstance(s, ir.Send):
+            oid = self.out_id(cx["beh"], s.port)
             return [f"{ind}self->o_{s.port} = {self.expr(s.value, cx)};",
-                    f"{ind}self->s_{s.port} = 1;"]
+                    f"{ind}self->s_{s.port} = 1;",
+                    f"{ind}BL_EVENT(BL_TRACE_SEND, {oid}, 0, "
+                    f"{self.trace_value(s.value.ty, f'self->o_{s.port}')});"]
         if isinstance(s, ir.Start):
-            return [f"{ind}self->t_{s.timer} = bl_at_least1({self.expr(s.ticks, cx)});"]
+            ev = self.timer_event(cx["beh"], s.timer, "BL_TIMER_START", f"self->t_{s.timer}")
+            return [f"{ind}self->t_{s.timer} = bl_at_least1({self.expr(s.ticks, cx)});",
+                    f"{ind}{ev}"]
         if isinstance(s, ir.Stop):
-            return [f"{ind}self->t_{s.timer} = 0u;"]
+            ev = self.timer_event(cx["beh"], s.timer, "BL_TIMER_STOP", "0")
+            return [f"{ind}self->t_{s.timer} = 0u;", f"{ind}{ev}"]
         if isinstance(s, ir.Activate):
             k = self.mod_index[s.module]
             return [f"{ind}s->mod_{'on' if s.on else 'off'}[{k}] = 1; /* "
@@ -472,7 +478,7 @@ class Emitter:
             if r.kind == "machine":
                 body += self.machine(b, "    ")
                 continue
-            inner = self.stmts(r.body, "        ", {})
+            inner = self.stmts(r.body, "        ", {"beh": b})
             if r.kind == "whenever":
                 head = f"if ({self.cond(r.cond, {})}) {{"
             elif r.kind == "on":
@@ -503,25 +509,51 @@ class Emitter:
         P = self.P
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;",
                 "    self->m_state = st;", "    self->m_time = 0u;",
-                "#ifdef BL_TRACE",
-                "    if (s->trace) { bl_trace_event ev; ev.tick = s->tick; ev.kind = BL_TRACE_STATE;"
-                f" ev.what = {self.inst_ids()[b.name]}u + index; ev.who = st; s->trace(s->trace_user, &ev); }}",
-                "#endif",
+                f"    BL_EVENT(BL_TRACE_STATE, {self.inst_ids()[b.name]}u + index, st, 0);",
                 "    switch (st) {"]
         for k, st in enumerate(b.machine.states):
             body.append(f"    case {k}: /* {st.name} */")
-            body += self.stmts(st.entry, "        ", {})
+            body += self.stmts(st.entry, "        ", {"beh": b})
             body.append("        break;")
         body += ["    default:", "        break;", "    }"]
         sig = (f"static void {P}_b_{b.name}_enter({P}_state *s, {P}_b_{b.name} *self, "
                f"uint8_t index, uint8_t st)")
         return {"sig": sig, "body": body}
 
+    def timer_event(self, b: ir.Behavior, timer: str, what: str, value: str) -> str:
+        k = b.timers.index(timer)
+        return (f"BL_EVENT(BL_TRACE_TIMER, {self.inst_ids()[b.name]}u + index, "
+                f"{k} * 4 + {what}, {value});")
+
+    def out_ids(self) -> dict:
+        """(behavior, index, port) -> output id, in declaration order: the trace's outputs."""
+        if hasattr(self, "_out_ids"):
+            return self._out_ids
+        ids, k = {}, 0
+        for b in self.p.behaviors:
+            for i in (range(b.count) if b.replicated else [None]):
+                for x in b.outputs:
+                    ids[(b.name, i, x.name)] = k
+                    k += 1
+        self._out_ids = ids
+        return ids
+
+    def out_id(self, b: ir.Behavior, port: str) -> str:
+        base = self.out_ids()[(b.name, 0 if b.replicated else None, port)]
+        k = [x.name for x in b.outputs].index(port)
+        del k
+        if b.replicated:
+            return f"{base}u + index * {len(b.outputs)}u"
+        return f"{base}u"
+
     def inst_ids(self) -> dict:
+        if hasattr(self, "_inst_ids"):
+            return self._inst_ids
         ids, k = {}, 0
         for b in self.p.behaviors:
             ids[b.name] = k
             k += b.count
+        self._inst_ids = ids
         return ids
 
     def machine(self, b: ir.Behavior, ind) -> list[str]:
@@ -534,7 +566,7 @@ class Emitter:
                f"{ind}switch (self->m_state) {{"]
         for k, st in enumerate(b.machine.states):
             out.append(f"{ind}case {k}: /* {st.name} ({self.src}:{st.span.line}) */")
-            out += self.stmts(st.during, ind + "    ", {})
+            out += self.stmts(st.during, ind + "    ", {"beh": b})
             first = True
             for t in st.transitions:
                 if t.kind == "when":
@@ -545,7 +577,7 @@ class Emitter:
                     cond = f"self->m_time >= bl_at_least1({self.expr(t.after, {})})"
                 out.append(f"{ind}    {'if' if first else '} else if'} ({cond}) {{")
                 first = False
-                body = self.stmts(t.body, ind + "        ", {})
+                body = self.stmts(t.body, ind + "        ", {"beh": b})
                 if t.kind == "on" and t.bind:
                     pt = next(x.ty for x in b.inputs if x.name == t.port)
                     body = [f"{ind}        const {self.ctype(pt)} l_{t.bind} = self->i_{t.port};",
@@ -664,6 +696,12 @@ class Emitter:
             return a
         return b  # last
 
+    def trace_value(self, t: Type, v: str) -> str:
+        """A message's value as the trace's int64 (0 for aggregates and floats)."""
+        if isinstance(t, (ArrayT, StructT, FloatT)):
+            return "0"
+        return v
+
     def deliver(self, sink: ir.Sink, target: str, fresh: str | None, sink_id: int,
                 ind: str, start_got: str = "0") -> list[str]:
         """Arbitration by priority, then the sink's nodes in declaration order."""
@@ -706,6 +744,7 @@ class Emitter:
             L.append(f"{ind}    if ({sent}) s->win[{n.id}] = bl_at_least1({ticks});")
             L.append(f"{ind}    if (s->win[{n.id}] != 0u) {{")
             L.append(f"{ind}        s->win[{n.id}]--;")
+            L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {n.id}, s->win[{n.id}], 0);")
             if n.kind == "suppress":
                 L += [f"{ind}        got = (uint8_t)({sent});",
                       f"{ind}        if (got) {{ val = {v}; who = BL_TRACE_NODE + {n.id}; }}"]
@@ -715,7 +754,7 @@ class Emitter:
         if fresh is not None:
             L.append(f"{ind}    {fresh} = got;")
         L += [f"{ind}    if (got) {target} = val;",
-              f"{ind}    BL_DELIVERED({sink_id}, got, who);",
+              f"{ind}    BL_DELIVERED({sink_id}, got, who, {self.trace_value(sink.ty, 'val')});",
               f"{ind}}}"]
         return L
 
@@ -782,17 +821,21 @@ class Emitter:
         L.append("    /* 4. timers and counters of running behaviors advance */")
         for b in p.behaviors:
             lines = []
-            for t in b.timers:
+            for k, t in enumerate(b.timers):
                 lines += [f"self->x_{t} = 0;",
-                          f"if (self->t_{t} != 0u) {{ self->t_{t}--; if (self->t_{t} == 0u) self->x_{t} = 1; }}"]
+                          f"if (self->t_{t} != 0u) {{ self->t_{t}--; if (self->t_{t} == 0u) {{",
+                          f"    self->x_{t} = 1;",
+                          f"    BL_EVENT(BL_TRACE_TIMER, {{iid}}, {k} * 4 + BL_TIMER_EXPIRE, 0);",
+                          "} }"]
             if any(r.kind == "every" for r in b.rules):
                 lines.append("self->ticks++;")
             if not lines:
                 continue
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
             for i in self.instances_of(b):
+                iid = f"{self.inst_ids()[b.name] + (i or 0)}u"
                 L.append(f"    if ({cond}) {{ {P}_b_{b.name} *self = &{self.inst_ref(b.name, i)};")
-                L += ["        " + x for x in lines]
+                L += ["        " + x.replace("{iid}", iid) for x in lines]
                 L.append("    }")
         L.append("    /* 5. delayed wires see this tick's messages next tick */")
         for (bn, i, port) in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2])):
@@ -805,9 +848,12 @@ class Emitter:
                 sent, v = self.src_expr(x.src, x.delayed)
                 L.append(f"    if ({sent}) {{ if ({v}) s->mod_on[{k}] = 1; else s->mod_off[{k}] = 1; }}")
         for k, m in enumerate(p.modules):
-            L.append(f"    if (s->mod_off[{k}]) s->mod_active[{k}] = 0;")
-            L.append(f"    else if (s->mod_on[{k}] && !s->mod_active[{k}]) {{")
+            L.append(f"    if (s->mod_off[{k}] && s->mod_active[{k}]) {{")
+            L.append(f"        s->mod_active[{k}] = 0;")
+            L.append(f"        BL_EVENT(BL_TRACE_MODULE, {k}, 0, 0);")
+            L.append(f"    }} else if (s->mod_on[{k}] && !s->mod_off[{k}] && !s->mod_active[{k}]) {{")
             L.append(f"        s->mod_active[{k}] = 1;")
+            L.append(f"        BL_EVENT(BL_TRACE_MODULE, {k}, 1, 0);")
             if m.reset:
                 L.append(f"        {P}_m_{m.name}_init(s);")
             L.append("    }")

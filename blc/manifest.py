@@ -107,5 +107,9 @@ def _trace_table(p: ir.Program) -> dict:
         for i in (range(b.count) if b.replicated else [None]):
             insts.append({"id": ids[b.name] + (i or 0),
                           "instance": b.name + ("" if i is None else f"[{i}]"),
-                          "states": [s.name for s in b.machine.states] if b.machine else []})
-    return {"sinks": sinks, "instances": insts}
+                          "states": [s.name for s in b.machine.states] if b.machine else [],
+                          "timers": list(b.timers)})
+    outs = [f"{b}{'' if i is None else f'[{i}]'}.{port}"
+            for (b, i, port), _k in sorted(e.out_ids().items(), key=lambda kv: kv[1])]
+    return {"sinks": sinks, "instances": insts, "outputs": outs,
+            "modules": [m.name for m in p.modules]}

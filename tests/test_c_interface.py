@@ -116,3 +116,45 @@ def test_trace_hook_reports_deliveries_and_states(tmp_path):
     assert (1, "deliver", "Step.go", "go") in events
     assert (2, "deliver", "beta", "Step.beta") in events   # Lift sends beta every tick
     assert c.outputs()["beta"] == 600
+
+
+TRACE_PROGRAM = """
+sensor go: bool;
+actuator out: i16;
+module M inactive {
+  behavior Pulse {
+    out v: i16;
+    timer t;
+    every 4 ticks { start t for 2 ticks; send v(7); }
+    on expire t { send v(-1); }
+  }
+}
+behavior Boss {
+  in go: bool;
+  out stop: bool;
+  on go(g) { if g { activate M; send stop(true); } }
+}
+wire go -> Boss.go;
+wire Pulse.v -> out;
+inhibit out by Boss.stop for 3 ticks;
+"""
+
+
+def test_trace_reports_windows_sends_timers_and_modules(tmp_path):
+    (tmp_path / "tr.bl").write_text(TRACE_PROGRAM)
+    c = load(str(tmp_path / "tr.bl"), str(tmp_path / "b"), trace=True)
+    events = c.trace()
+    for t in range(8):
+        c.tick(go=(t == 0))
+    assert (0, "module", "M", True) in events        # requested in tick 0, active from tick 1
+    assert (0, "window", 0, 2) in events             # inhibit opened in tick 0: 2 ticks left
+    assert (2, "window", 0, 0) in events and not [e for e in events if e[:2] == (3, "window")]
+    # M runs from tick 1: its every-4 rule runs in ticks 1 and 5, starting the timer
+    assert (1, "timer", "Pulse", "t", "start") in events
+    assert (1, "send", "Pulse.v", 7) in events
+    # 2 ticks: true in 1..2; it runs out at the end of tick 2, its on-expire rule runs in tick 3
+    assert (2, "timer", "Pulse", "t", "expire") in events
+    assert (3, "send", "Pulse.v", -1) in events
+    # tick 1 and 2: inhibited; tick 3: the expire message passes
+    assert (3, "deliver", "out", "Pulse.v") in events
+    assert not [e for e in events if e[1] == "deliver" and e[2] == "out" and e[0] in (1, 2)]

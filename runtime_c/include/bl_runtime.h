@@ -144,14 +144,29 @@ BL_INLINE uint32_t bl_at_least1(uint32_t t) { return t ? t : 1u; }
 /* ---- the trace hook (compiled in with -DBL_TRACE) ------------------------------------- */
 typedef struct bl_trace_event {
     uint32_t tick;    /* tick number, from 0 */
-    uint16_t kind;    /* BL_TRACE_DELIVER, BL_TRACE_STATE, ... */
-    uint16_t what;    /* sink id (manifest "trace" table) or instance id */
-    int32_t who;      /* delivering wire index, or BL_TRACE_NODE + node id; state number */
+    uint16_t kind;    /* BL_TRACE_DELIVER, BL_TRACE_STATE, ... (below) */
+    uint16_t what;    /* which sink, instance, node, output or module (manifest "trace") */
+    int32_t who;      /* kind-dependent, below */
+    int64_t value;    /* the message's value for scalar messages (fixed point: raw), else 0 */
 } bl_trace_event;
 typedef void (*bl_trace_fn)(void *user, const bl_trace_event *ev);
 
+/* what: sink id. who: index of the winning wire in the sink's "from" list, BL_TRACE_NODE +
+ * node id when a suppressor's message took its place, -1 for an output's own message. */
 #define BL_TRACE_DELIVER 1
+/* what: instance id. who: the number of the state its machine entered. */
 #define BL_TRACE_STATE 2
+/* what: node id. who: ticks its window has left after this tick (sent each open tick). */
+#define BL_TRACE_WINDOW 3
+/* what: output id ("trace.outputs"). A behavior sent on an output port, before its nodes. */
+#define BL_TRACE_SEND 4
+/* what: instance id. who: timer number * 4 + BL_TIMER_START/STOP/EXPIRE; value: ticks. */
+#define BL_TRACE_TIMER 5
+/* what: module index ("trace.modules"). who: 1 activated, 0 deactivated. */
+#define BL_TRACE_MODULE 6
+#define BL_TIMER_START 0
+#define BL_TIMER_STOP 1
+#define BL_TIMER_EXPIRE 2
 #define BL_TRACE_NODE 0x10000
 
 #endif

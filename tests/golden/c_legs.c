@@ -2,11 +2,13 @@
 #include "legs.h"
 
 #ifdef BL_TRACE
-#define BL_DELIVERED(id, got, who) do { if ((got) && s->trace) { bl_trace_event ev_; \
-    ev_.tick = s->tick; ev_.kind = BL_TRACE_DELIVER; ev_.what = (uint16_t)(id); ev_.who = (who); \
-    s->trace(s->trace_user, &ev_); } } while (0)
+#define BL_EVENT(k, w, h, v) do { if (s->trace) { bl_trace_event ev_; ev_.tick = s->tick; \
+    ev_.kind = (uint16_t)(k); ev_.what = (uint16_t)(w); ev_.who = (int32_t)(h); \
+    ev_.value = (int64_t)(v); s->trace(s->trace_user, &ev_); } } while (0)
+#define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
-#define BL_DELIVERED(id, got, who) ((void)(who))
+#define BL_EVENT(k, w, h, v) ((void)0)
+#define BL_DELIVERED(id, got, who, v) ((void)(who))
 #endif
 
 
@@ -70,9 +72,7 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uin
     (void)s; (void)self; (void)prm; (void)index;
     self->m_state = st;
     self->m_time = 0u;
-#ifdef BL_TRACE
-    if (s->trace) { bl_trace_event ev; ev.tick = s->tick; ev.kind = BL_TRACE_STATE; ev.what = 0u + index; ev.who = st; s->trace(s->trace_user, &ev); }
-#endif
+    BL_EVENT(BL_TRACE_STATE, 0u + index, st, 0);
     switch (st) {
     case 0: /* Down */
         break;
@@ -101,11 +101,13 @@ static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
     if (self->v_phase == (legs_Phase)1) {
         self->o_beta = bl_add_i16(self->v_h, prm->lift);
         self->s_beta = 1;
+        BL_EVENT(BL_TRACE_SEND, 0u + index * 2u, 0, self->o_beta);
     }
     /* on expire t (tests/golden/c_legs.bl:28) */
     if (self->x_t) {
         self->o_pass = 1;
         self->s_pass = 1;
+        BL_EVENT(BL_TRACE_SEND, 1u + index * 2u, 0, self->o_pass);
     }
     /* machine (tests/golden/c_legs.bl:29) */
     if (!self->m_started) {
@@ -118,6 +120,7 @@ static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
     case 0: /* Down (tests/golden/c_legs.bl:30) */
         if (self->i_token) {
             self->t_t = bl_at_least1(UINT32_C(10));
+            BL_EVENT(BL_TRACE_TIMER, 0u + index, 0 * 4 + BL_TIMER_START, self->t_t);
             legs_b_Leg_enter(s, self, index, 1); /* -> Up */
         }
         break;
@@ -149,6 +152,7 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
         s->m_Bal.cur.avg = bl_div_i32(l_s, INT32_C(6));
         self->o_corr = bl_wrap_i16((unsigned int)bl_div_i32(s->m_Bal.cur.avg, INT32_C(10)));
         self->s_corr = 1;
+        BL_EVENT(BL_TRACE_SEND, 12u, 0, self->o_corr);
     }
 }
 
@@ -245,7 +249,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(0, got, who);
+            BL_DELIVERED(0, got, who, val);
         }
         { /* Leg[0].token */
             uint8_t got = 0;
@@ -258,7 +262,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(1, got, who);
+            BL_DELIVERED(1, got, who, val);
         }
         legs_b_Leg_run(s, self, 0);
     }
@@ -275,7 +279,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(2, got, who);
+            BL_DELIVERED(2, got, who, val);
         }
         { /* Leg[1].token */
             uint8_t got = 0;
@@ -288,7 +292,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(3, got, who);
+            BL_DELIVERED(3, got, who, val);
         }
         legs_b_Leg_run(s, self, 1);
     }
@@ -305,7 +309,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(4, got, who);
+            BL_DELIVERED(4, got, who, val);
         }
         { /* Leg[2].token */
             uint8_t got = 0;
@@ -318,7 +322,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(5, got, who);
+            BL_DELIVERED(5, got, who, val);
         }
         legs_b_Leg_run(s, self, 2);
     }
@@ -335,7 +339,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(6, got, who);
+            BL_DELIVERED(6, got, who, val);
         }
         { /* Leg[3].token */
             uint8_t got = 0;
@@ -348,7 +352,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(7, got, who);
+            BL_DELIVERED(7, got, who, val);
         }
         legs_b_Leg_run(s, self, 3);
     }
@@ -365,7 +369,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(8, got, who);
+            BL_DELIVERED(8, got, who, val);
         }
         { /* Leg[4].token */
             uint8_t got = 0;
@@ -378,7 +382,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(9, got, who);
+            BL_DELIVERED(9, got, who, val);
         }
         legs_b_Leg_run(s, self, 4);
     }
@@ -395,7 +399,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_load = got;
             if (got) self->i_load = val;
-            BL_DELIVERED(10, got, who);
+            BL_DELIVERED(10, got, who, val);
         }
         { /* Leg[5].token */
             uint8_t got = 0;
@@ -408,7 +412,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_token = got;
             if (got) self->i_token = val;
-            BL_DELIVERED(11, got, who);
+            BL_DELIVERED(11, got, who, val);
         }
         legs_b_Leg_run(s, self, 5);
     }
@@ -425,7 +429,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             }
             self->f_fb = got;
             if (got) self->i_fb = val;
-            BL_DELIVERED(12, got, who);
+            BL_DELIVERED(12, got, who, 0);
         }
         legs_b_Avg_run(s, self, 0);
     }
@@ -443,11 +447,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[0] = bl_at_least1(UINT32_C(5));
         if (s->win[0] != 0u) {
             s->win[0]--;
+            BL_EVENT(BL_TRACE_WINDOW, 0, s->win[0], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 0; }
         }
         if (got) s->out.beta.v[0] = val;
-        BL_DELIVERED(13, got, who);
+        BL_DELIVERED(13, got, who, val);
     }
     { /* beta[1] */
         uint8_t got = 0;
@@ -462,11 +467,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[1] = bl_at_least1(UINT32_C(5));
         if (s->win[1] != 0u) {
             s->win[1]--;
+            BL_EVENT(BL_TRACE_WINDOW, 1, s->win[1], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 1; }
         }
         if (got) s->out.beta.v[1] = val;
-        BL_DELIVERED(14, got, who);
+        BL_DELIVERED(14, got, who, val);
     }
     { /* beta[2] */
         uint8_t got = 0;
@@ -481,11 +487,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[2] = bl_at_least1(UINT32_C(5));
         if (s->win[2] != 0u) {
             s->win[2]--;
+            BL_EVENT(BL_TRACE_WINDOW, 2, s->win[2], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 2; }
         }
         if (got) s->out.beta.v[2] = val;
-        BL_DELIVERED(15, got, who);
+        BL_DELIVERED(15, got, who, val);
     }
     { /* beta[3] */
         uint8_t got = 0;
@@ -500,11 +507,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[3] = bl_at_least1(UINT32_C(5));
         if (s->win[3] != 0u) {
             s->win[3]--;
+            BL_EVENT(BL_TRACE_WINDOW, 3, s->win[3], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 3; }
         }
         if (got) s->out.beta.v[3] = val;
-        BL_DELIVERED(16, got, who);
+        BL_DELIVERED(16, got, who, val);
     }
     { /* beta[4] */
         uint8_t got = 0;
@@ -519,11 +527,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[4] = bl_at_least1(UINT32_C(5));
         if (s->win[4] != 0u) {
             s->win[4]--;
+            BL_EVENT(BL_TRACE_WINDOW, 4, s->win[4], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 4; }
         }
         if (got) s->out.beta.v[4] = val;
-        BL_DELIVERED(17, got, who);
+        BL_DELIVERED(17, got, who, val);
     }
     { /* beta[5] */
         uint8_t got = 0;
@@ -538,36 +547,55 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         if (s->b_Avg.s_corr) s->win[5] = bl_at_least1(UINT32_C(5));
         if (s->win[5] != 0u) {
             s->win[5]--;
+            BL_EVENT(BL_TRACE_WINDOW, 5, s->win[5], 0);
             got = (uint8_t)(s->b_Avg.s_corr);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 5; }
         }
         if (got) s->out.beta.v[5] = val;
-        BL_DELIVERED(18, got, who);
+        BL_DELIVERED(18, got, who, val);
     }
     /* 4. timers and counters of running behaviors advance */
     if (1) { legs_b_Leg *self = &s->b_Leg[0];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 0u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     if (1) { legs_b_Leg *self = &s->b_Leg[1];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 1u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     if (1) { legs_b_Leg *self = &s->b_Leg[2];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 2u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     if (1) { legs_b_Leg *self = &s->b_Leg[3];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 3u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     if (1) { legs_b_Leg *self = &s->b_Leg[4];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 4u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     if (1) { legs_b_Leg *self = &s->b_Leg[5];
         self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) self->x_t = 1; }
+        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+            self->x_t = 1;
+            BL_EVENT(BL_TRACE_TIMER, 5u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
     }
     /* 5. delayed wires see this tick's messages next tick */
     s->b_Leg[0].d_pass = s->b_Leg[0].o_pass;
@@ -583,9 +611,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     s->b_Leg[5].d_pass = s->b_Leg[5].o_pass;
     s->b_Leg[5].ds_pass = s->b_Leg[5].s_pass;
     /* 6. module activation requests take effect for the next tick */
-    if (s->mod_off[0]) s->mod_active[0] = 0;
-    else if (s->mod_on[0] && !s->mod_active[0]) {
+    if (s->mod_off[0] && s->mod_active[0]) {
+        s->mod_active[0] = 0;
+        BL_EVENT(BL_TRACE_MODULE, 0, 0, 0);
+    } else if (s->mod_on[0] && !s->mod_off[0] && !s->mod_active[0]) {
         s->mod_active[0] = 1;
+        BL_EVENT(BL_TRACE_MODULE, 0, 1, 0);
     }
     s->mod_on[0] = 0;
     s->mod_off[0] = 0;

@@ -2,11 +2,13 @@
 #include "minimal.h"
 
 #ifdef BL_TRACE
-#define BL_DELIVERED(id, got, who) do { if ((got) && s->trace) { bl_trace_event ev_; \
-    ev_.tick = s->tick; ev_.kind = BL_TRACE_DELIVER; ev_.what = (uint16_t)(id); ev_.who = (who); \
-    s->trace(s->trace_user, &ev_); } } while (0)
+#define BL_EVENT(k, w, h, v) do { if (s->trace) { bl_trace_event ev_; ev_.tick = s->tick; \
+    ev_.kind = (uint16_t)(k); ev_.what = (uint16_t)(w); ev_.who = (int32_t)(h); \
+    ev_.value = (int64_t)(v); s->trace(s->trace_user, &ev_); } } while (0)
+#define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
-#define BL_DELIVERED(id, got, who) ((void)(who))
+#define BL_EVENT(k, w, h, v) ((void)0)
+#define BL_DELIVERED(id, got, who, v) ((void)(who))
 #endif
 
 
@@ -33,6 +35,7 @@ static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t
         (void)l_p;
         if (l_p) {
             self->t_hold = bl_at_least1(UINT32_C(5));
+            BL_EVENT(BL_TRACE_TIMER, 0u + index, 0 * 4 + BL_TIMER_START, self->t_hold);
         }
     }
     /* every (tests/golden/c_minimal.bl:13) */
@@ -40,6 +43,7 @@ static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t
         self->v_lit = (!self->v_lit);
         self->o_light = (self->v_lit && (self->t_hold != 0u));
         self->s_light = 1;
+        BL_EVENT(BL_TRACE_SEND, 0u, 0, self->o_light);
     }
 }
 
@@ -112,7 +116,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
             }
             self->f_pressed = got;
             if (got) self->i_pressed = val;
-            BL_DELIVERED(0, got, who);
+            BL_DELIVERED(0, got, who, val);
         }
         minimal_b_Blink_run(s, self, 0);
     }
@@ -127,12 +131,15 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
             who = 0;
         }
         if (got) s->out.led = val;
-        BL_DELIVERED(1, got, who);
+        BL_DELIVERED(1, got, who, val);
     }
     /* 4. timers and counters of running behaviors advance */
     if (1) { minimal_b_Blink *self = &s->b_Blink;
         self->x_hold = 0;
-        if (self->t_hold != 0u) { self->t_hold--; if (self->t_hold == 0u) self->x_hold = 1; }
+        if (self->t_hold != 0u) { self->t_hold--; if (self->t_hold == 0u) {
+            self->x_hold = 1;
+            BL_EVENT(BL_TRACE_TIMER, 0u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+        } }
         self->ticks++;
     }
     /* 5. delayed wires see this tick's messages next tick */
