@@ -24,6 +24,9 @@ bench: $(STAMP)
 	$(PY) bench/compile_speed.py
 	$(PY) -m sim_harness bench
 
+eval: $(STAMP)
+	$(PY) -m sim_harness.eval
+
 view: $(STAMP)
 	$(PY) -m sim_harness view --program controllers/tripod.bl
 

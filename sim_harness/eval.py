@@ -1,0 +1,213 @@
+"""make eval: the paper's section 6 experiments on controllers/walk.bl, over several seeds."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing as mp
+import os
+import sys
+
+import mujoco
+import numpy as np
+
+PROGRAM = "controllers/walk.bl"
+SEEDS = (0, 1, 2)
+NOISE = 1.0          # the default sensor noise profile: the paper's "imperfect force sensors"
+_CTRL = None
+
+
+def _controller():
+    global _CTRL
+    if _CTRL is None:
+        from .controller import load_program
+        _CTRL = load_program(PROGRAM)
+    return _CTRL.clone()
+
+
+def episode(job: dict) -> dict:
+    """One run: a scenario, parameters, a duration; ground truth per tick, summed up."""
+    from . import metrics
+    from .loop import Episode, Scenario
+    c = _controller()
+    sc = Scenario(job["terrain"], job.get("tp", {}), job["seed"], NOISE,
+                  commands=tuple(job.get("cmd", (100, 0, 0))))
+    ep = Episode(c, sc)
+    for k, v in job.get("params", {}).items():
+        c.params()[k] = v
+    m, d = ep.m, ep.d
+    feet_site = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(6)]
+    leg = job.get("leg")
+    n = int(round(job["T"] * 100))
+    hit = False
+    foot_found = False
+    for k in range(n):
+        r = ep.sensors.read_vec(d)
+        a, b = c.tick_vec(*r)
+        ep.servo(a, b)
+        mujoco.mj_step(m, d, nstep=ep.nstep)
+        if leg is not None and k > 100:
+            feet = ep.sensors.truth(d)["feet"]
+            z = d.site_xpos[feet_site[leg]][2]
+            if job["kind"] == "on_obstacle" and z >= job["tp"]["h"] * 0.8 and feet.all():
+                hit = True
+            if job["kind"] == "hole" and feet[leg] and z < -job["tp"]["d"] * 0.5:
+                foot_found = True
+    # the metrics of the whole run from a second, recorded pass would double the cost: run the
+    # Trace-based metrics on a fresh episode only where speeds are wanted
+    out = {"id": job["id"], "seed": job["seed"], "x": job.get("x")}
+    if job["kind"] == "on_obstacle":
+        out["ok"] = hit
+    elif job["kind"] == "hole":
+        out["ok"] = foot_found
+    pos = ep.sensors.truth(d)["pos"]
+    out["final_x"] = float(pos[0])
+    out["fallen"] = bool(metrics.up_z(ep.sensors.truth(d)["quat"][None, :])[0] < math.cos(math.radians(45)))
+    return out
+
+
+def traced(job: dict) -> dict:
+    """A run through Episode.run, for the harness's metrics (speed, legs in swing, falls)."""
+    from . import metrics
+    from .loop import Episode, Scenario
+    c = _controller()
+    sc = Scenario(job["terrain"], job.get("tp", {}), job["seed"], NOISE,
+                  commands=tuple(job.get("cmd", (100, 0, 0))))
+    ep = Episode(c, sc)
+    for k, v in job.get("params", {}).items():
+        c.params()[k] = v
+    tr = ep.run(job["T"])
+    mt = metrics.compute(tr)
+    if job.get("gait_png"):
+        from . import plots
+        plots.gait_diagram(tr, job["gait_png"], window=10.0,
+                           title=f"walk.bl on flat ground (seed {job['seed']}, noise {NOISE:g}): legs stepping "
+                                 f"(shaded), mean legs in swing {mt['mean_legs_in_swing']:.2f}; compare Fig. 6")
+    x = tr.pos[:, 0]
+    mt.update(id=job["id"], seed=job["seed"], x=job.get("x"), final_x=float(x[-1]), max_x=float(x.max()))
+    return mt
+
+
+def run_job(job):
+    return traced(job) if job["kind"] == "traced" else episode(job)
+
+
+def jobs() -> list:
+    J = []
+    for s in SEEDS:
+        for leg in range(6):
+            for h in (0.02, 0.04, 0.06, 0.08, 0.10):
+                J.append(dict(id="single_leg_obstacle", kind="on_obstacle", terrain="obstacle", seed=s, leg=leg,
+                              x=(leg, h), tp=dict(h=h, leg=leg, ahead=0.02), cmd=(50, 0, 0), T=8.0))
+        for leg in range(6):
+            for dd in (0.02, 0.04, 0.06, 0.08, 0.10):
+                J.append(dict(id="hole", kind="hole", terrain="hole", seed=s, leg=leg, x=(leg, dd),
+                              tp=dict(d=dd, leg=leg, size=0.12), cmd=(0, 0, 0), T=5.0))
+        J.append(dict(id="mg_tripod", kind="traced", terrain="flat", seed=s, params=dict(mg_only=1), T=10.0))
+        J.append(dict(id="mg_slow", kind="traced", terrain="flat", seed=s, params=dict(mg_only=1),
+                      cmd=(100, 0, 2), T=15.0))
+        J.append(dict(id="mg_backward", kind="traced", terrain="flat", seed=s, params=dict(mg_only=1),
+                      cmd=(-100, 0, 0), T=10.0))
+        J.append(dict(id="turn_in_place", kind="traced", terrain="flat", seed=s, cmd=(0, 100, 0), T=10.0))
+        J.append(dict(id="flat", kind="traced", terrain="flat", seed=s, T=20.0,
+                      gait_png="out/eval_gait_flat.png" if s == SEEDS[0] else None))
+        J.append(dict(id="field_1_5", kind="traced", terrain="field", tp=dict(h=0.015), seed=s, T=20.0))
+        J.append(dict(id="field_5", kind="traced", terrain="field", tp=dict(h=0.05), seed=s, T=20.0))
+        for h in (0.02, 0.04, 0.06, 0.08):
+            J.append(dict(id="step_up", kind="traced", terrain="step_up", tp=dict(h=h, at=0.30), seed=s, x=h, T=25.0))
+            J.append(dict(id="step_down", kind="traced", terrain="step_down", tp=dict(h=h, at=0.30), seed=s, x=h,
+                          T=25.0))
+        J.append(dict(id="wall", kind="traced", terrain="wall", tp=dict(dist=0.15, angle=(20, 30, -25)[s % 3]),
+                      seed=s, T=20.0))
+        J.append(dict(id="cliff", kind="traced", terrain="step_down", tp=dict(h=0.20, at=0.30), seed=s, T=20.0))
+    return J
+
+
+def summarise(res: list) -> list:
+    by = {}
+    for r in res:
+        by.setdefault(r["id"], []).append(r)
+    rows = []
+
+    def row(exp, metric, paper, vals, note=""):
+        v = [float(x) for x in vals]
+        rows.append(dict(experiment=exp, metric=metric, paper=paper, value=round(float(np.mean(v)), 3),
+                         sd=round(float(np.std(v)), 3), n=len(v), note=note))
+
+    def per_seed(rs, f):
+        out = {}
+        for r in rs:
+            out.setdefault(r["seed"], []).append(r)
+        return [f(v) for _s, v in sorted(out.items())]
+
+    def max_ok(rs, legs):
+        # per leg the highest (deepest) value that succeeded, then the mean over the legs
+        best = []
+        for leg in legs:
+            ok = [r["x"][1] for r in rs if r["x"][0] == leg and r["ok"] and not r["fallen"]]
+            best.append(max(ok) * 100 if ok else 0.0)
+        return float(np.mean(best))
+
+    row("single_leg_obstacle", "cm", 8, per_seed(by["single_leg_obstacle"], lambda v: max_ok(v, range(6))),
+        "per leg, highest block its foot stands on with all six feet in contact; mean over legs")
+    row("hole_front_rear", "cm", 8, per_seed(by["hole"], lambda v: max_ok(v, (0, 2, 3, 5))),
+        "deepest 12 cm-wide hole whose floor the leg reaches; mean over legs 0 2 3 5")
+    row("hole_middle", "cm", 3, per_seed(by["hole"], lambda v: max_ok(v, (1, 4))), "legs 1 4")
+    row("mg_tripod_speed", "cm/s", 6.6, [r["forward_speed_cm_s"] for r in by["mg_tripod"]], "mg_only=1")
+    row("mg_slow_speed", "cm/s", 2.2, [r["forward_speed_cm_s"] for r in by["mg_slow"]], "mg_only=1, cmd_gait 2")
+    row("mg_backward_speed", "cm/s", 6.6, [-r["forward_speed_cm_s"] for r in by["mg_backward"]], "mg_only=1")
+    row("turn_in_place_360", "s", 20, [360.0 / max(abs(r["turn_rate_deg_s"]), 1e-3) for r in by["turn_in_place"]])
+    row("flat_speed", "cm/s", 3, [r["forward_speed_cm_s"] for r in by["flat"]])
+    row("flat_stepping_legs", "legs", 2.2, [r["mean_legs_in_swing"] for r in by["flat"]],
+        "ground truth: feet without contact force, stance flicker included")
+    row("obstacles_1_5cm_speed", "cm/s", 2.5, [r["forward_speed_cm_s"] for r in by["field_1_5"]])
+    row("obstacles_5cm_speed", "cm/s", 1.75, [r["forward_speed_cm_s"] for r in by["field_5"]])
+    row("obstacles_5cm_stepping_legs", "legs", 1.8, [r["mean_legs_in_swing"] for r in by["field_5"]])
+
+    def crossed(v):
+        ok = [r["x"] * 100 for r in v if r["max_x"] > 0.30 + 0.20 and r["falls"] == 0]
+        return max(ok) if ok else 0.0
+    row("step_up_max", "cm", 8, per_seed(by["step_up"], crossed), "body centre 20 cm past the edge, no fall")
+    row("cliff_down_max", "cm", 8, per_seed(by["step_down"], crossed), "body centre 20 cm past the edge, no fall")
+    row("wall_avoidance", "fraction", None,
+        [float(abs(r["heading_deg"]) > 30 and r["falls"] == 0) for r in by["wall"]],
+        "turned away more than 30 degrees without falling")
+    row("cliff_avoidance", "fraction", None,
+        [float(r["falls"] == 0 and r["max_x"] < 0.30) for r in by["cliff"]],
+        "20 cm cliff: never past the edge, no fall")
+    falls = sum(int(r.get("falls", 0)) for r in res) + sum(int(r.get("fallen", False)) for r in res)
+    rows.append(dict(experiment="falls", metric="count", paper=0, value=falls, sd=0.0, n=len(res),
+                     note="falls over every run"))
+    return rows
+
+
+def table(rows: list) -> str:
+    lines = [f"{'experiment':<28} {'metric':<9} {'paper':>6} {'ours':>8} {'sd':>7} {'n':>4}"]
+    for r in rows:
+        p = "-" if r["paper"] is None else f"{r['paper']:g}"
+        lines.append(f"{r['experiment']:<28} {r['metric']:<9} {p:>6} {r['value']:>8.2f} {r['sd']:>7.2f} {r['n']:>4}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m sim_harness.eval", description=__doc__)
+    ap.add_argument("--out", default="out/eval.json")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    a = ap.parse_args(argv)
+    os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
+    _controller()                       # compile once, before the workers fork
+    J = jobs()
+    print(f"eval: {len(J)} runs of {PROGRAM}, seeds {SEEDS}, noise {NOISE:g}, {a.workers} workers",
+          file=sys.stderr)
+    with mp.get_context("fork").Pool(a.workers) as pool:
+        res = pool.map(run_job, J, chunksize=1)
+    rows = summarise(res)
+    with open(a.out, "w") as f:
+        json.dump(rows, f, indent=1)
+    print(table(rows))
+    print(f"wrote {a.out}, out/eval_gait_flat.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
