@@ -26,7 +26,18 @@ _EXPR_START = {"INT", "FLOAT", "NAME", "LPAR", "LSQB", "UNOP", "ADDOP", "TRUE", 
 @functools.lru_cache(maxsize=1)
 def _parser() -> lark.Lark:
     grammar = (pathlib.Path(__file__).parent / "grammar" / "bl.lark").read_text()
-    return lark.Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+    plain = lark.Lark(grammar, parser="lalr", maybe_placeholders=True)
+    # The contextual lexer would take a keyword for a NAME where no keyword can stand; make
+    # every keyword reserved everywhere, as docs/language.md says, by retyping such tokens.
+    keywords = {t.pattern.value: t.name for t in plain.terminals
+                if t.pattern.type == "str" and t.pattern.value.isidentifier()}
+
+    def retype(tok: Token) -> Token:
+        kw = keywords.get(tok.value)
+        return tok if kw is None else Token.new_borrow_pos(kw, tok.value, tok)
+
+    return lark.Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=True,
+                     lexer_callbacks={"NAME": retype})
 
 
 def _describe(term: str) -> str:
@@ -77,6 +88,13 @@ def _report_syntax(src: SourceFile, e: UnexpectedInput, rep: Reporter) -> None:
         else:
             pos = tok.start_pos if tok.start_pos is not None else 0
             found = f"`{tok.value}`"
+        if "SEMICOLON" in terms and tok.type != "$END":
+            # a statement or declaration that ends at a line's end: the `;` is what is missing
+            before = src.text[:pos].rstrip()
+            if "\n" in src.text[len(before):pos]:
+                rep.error("BL0002", f"expected `;`, found {found}",
+                          Span(src, len(before), len(before) + 1), label="add `;` here")
+                return
         if len(expected) > 8:
             exp = ", ".join(expected[:8]) + ", ..."
         else:

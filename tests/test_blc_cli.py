@@ -42,7 +42,7 @@ def test_emit_to_stdout(what):
     assert r.stdout
     if what == "manifest":
         m = json.loads(r.stdout)
-        assert m["program"] == "machine" and m["tick_hz"] == 100
+        assert m["program"] == "machines" and m["tick_hz"] == 100
         assert [f["name"] for f in m["sensors"]["fields"]] == ["touch", "go"]
     if what == "ir":
         assert r.stdout == (GOLDEN / "machine.ir").read_text()

@@ -120,7 +120,7 @@ def test_trace_hook_reports_deliveries_and_states(tmp_path):
 
 TRACE_PROGRAM = """
 sensor go: bool;
-actuator out: i16;
+actuator level: i16;
 module M inactive {
   behavior Pulse {
     out v: i16;
@@ -131,12 +131,12 @@ module M inactive {
 }
 behavior Boss {
   in go: bool;
-  out stop: bool;
-  on go(g) { if g { activate M; send stop(true); } }
+  out halt: bool;
+  on go(g) { if g { activate M; send halt(true); } }
 }
 wire go -> Boss.go;
-wire Pulse.v -> out;
-inhibit out by Boss.stop for 3 ticks;
+wire Pulse.v -> level;
+inhibit level by Boss.halt for 3 ticks;
 """
 
 
@@ -156,5 +156,5 @@ def test_trace_reports_windows_sends_timers_and_modules(tmp_path):
     assert (2, "timer", "Pulse", "t", "expire") in events
     assert (3, "send", "Pulse.v", -1) in events
     # tick 1 and 2: inhibited; tick 3: the expire message passes
-    assert (3, "deliver", "out", "Pulse.v") in events
-    assert not [e for e in events if e[1] == "deliver" and e[2] == "out" and e[0] in (1, 2)]
+    assert (3, "deliver", "level", "Pulse.v") in events
+    assert not [e for e in events if e[1] == "deliver" and e[2] == "level" and e[0] in (1, 2)]

@@ -313,18 +313,32 @@ class _NetChecker:
         self.net.schedule = [ir.Instance(b, i, k) for k, (b, i) in enumerate(order)]
 
     def report_cycle(self, left: set):
-        start = min(left, key=lambda n: (self.behs[n[0]].order, n[1] or 0))
+        # Every node left over has a predecessor that is left over too (else Kahn's algorithm
+        # would have freed it), so walking backwards always finds a cycle; nodes merely
+        # downstream of one may have no successors left.
+        preds: dict = {}
+        for a, outs in self.edges.items():
+            for b in outs:
+                if a in left and b in left:
+                    preds.setdefault(b, []).append(a)
+
+        def key(n):
+            return (self.behs[n[0]].order, n[1] or 0)
+        start = min(left, key=key)
         path, seen = [start], {start: 0}
         cur = start
         while True:
-            nxt = min((m for m in self.edges.get(cur, {}) if m in left),
-                      key=lambda n: (self.behs[n[0]].order, n[1] or 0))
-            if nxt in seen:
-                cyc = path[seen[nxt]:] + [nxt]
+            prv = min(preds[cur], key=key)
+            if prv in seen:
+                back = path[seen[prv]:] + [prv]
                 break
-            seen[nxt] = len(path)
-            path.append(nxt)
-            cur = nxt
+            seen[prv] = len(path)
+            path.append(prv)
+            cur = prv
+        cyc = list(reversed(back))
+        # start the cycle at its earliest-declared instance, for a stable message
+        k = min(range(len(cyc) - 1), key=lambda j: key(cyc[j]))
+        cyc = cyc[k:-1] + cyc[:k] + [cyc[k]]
 
         def name(n):
             return n[0] if n[1] is None else f"{n[0]}[{n[1]}]"
