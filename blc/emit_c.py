@@ -54,6 +54,7 @@ class Emitter:
         self.behs = {b.name: b for b in prog.behaviors}
         self.mod_index = {m.name: k for k, m in enumerate(prog.modules)}
         self.used_consts: set = set()
+        self.slots: list | None = None  # while rendering one instance of a rolled loop
 
     # ---- types and values ------------------------------------------------------------
     def ctype(self, t: Type) -> str:
@@ -612,8 +613,22 @@ class Emitter:
         sig = f"static void {self.P}_b_{b.name}_init({self.P}_b_{b.name} *self)"
         return {"sig": sig, "body": body}
 
+    def slot(self, v: int) -> str:
+        """An integer that may differ between the instances of a rolled loop."""
+        if self.slots is None:
+            return str(v)
+        self.slots.append(v)
+        return f"@{len(self.slots) - 1}@"
+
+    def label(self, text: str) -> str:
+        """A comment's text; inside a rolled loop, without the instance numbers."""
+        if self.slots is None:
+            return text
+        import re
+        return re.sub(r"\[[0-9]+\]", "[.]", text)
+
     def inst_ref(self, name: str, index) -> str:
-        return f"s->b_{name}" + ("" if index is None else f"[{index}]")
+        return f"s->b_{name}" + ("" if index is None else f"[{self.slot(index)}]")
 
     def instances_of(self, b: ir.Behavior):
         return list(range(b.count)) if b.replicated else [None]
@@ -671,7 +686,7 @@ class Emitter:
     def src_expr(self, src: ir.Source, delayed: bool) -> tuple[str, str]:
         """C for (sent?, value) of a message source."""
         if src.kind == "sensor":
-            sub = "" if src.index is None else f".v[{src.index}]"
+            sub = "" if src.index is None else f".v[{self.slot(src.index)}]"
             if delayed:  # last tick's reading; there is none before tick 1
                 return "s->in_prev_ok", f"s->in_prev.{src.name}{sub}"
             return "1", f"s->in.{src.name}{sub}"
@@ -706,7 +721,7 @@ class Emitter:
                 ind: str, start_got: str = "0") -> list[str]:
         """Arbitration by priority, then the sink's nodes in declaration order."""
         ct = self.ctype(sink.ty)
-        L = [f"{ind}{{ /* {sink.text()} */",
+        L = [f"{ind}{{ /* {self.label(sink.text())} */",
              f"{ind}    uint8_t got = {start_got};", f"{ind}    int32_t who = -1;",
              f"{ind}    {ct} val = {target};"]
         groups: list[list[tuple[int, ir.Inbound]]] = []
@@ -722,7 +737,7 @@ class Emitter:
             if len(g) == 1:
                 k, x = g[0]
                 sent, v = self.src_expr(x.src, x.delayed)
-                L += [f"{ind}    {kw} ({sent}) {{ /* {x.src.text()} @{x.priority} */",
+                L += [f"{ind}    {kw} ({sent}) {{ /* {self.label(x.src.text())} @{x.priority} */",
                       f"{ind}        val = {v};", f"{ind}        got = 1;",
                       f"{ind}        who = {k};"]
             else:
@@ -730,7 +745,7 @@ class Emitter:
                 L.append(f"{ind}    {kw} ({' || '.join(s for s, _v in sents)}) {{ "
                          f"/* @{g[0][1].priority}, resolve {sink.resolve} */")
                 for (k, x), (sent, v) in zip(g, sents):
-                    L += [f"{ind}        if ({sent}) {{ /* {x.src.text()} */",
+                    L += [f"{ind}        if ({sent}) {{ /* {self.label(x.src.text())} */",
                           f"{ind}            val = got ? {self.combine(sink.resolve, sink.ty, 'val', v)} : {v};",
                           f"{ind}            if (!got) who = {k};",
                           f"{ind}            got = 1;", f"{ind}        }}"]
@@ -739,22 +754,24 @@ class Emitter:
         for n in sink.nodes:
             sent, v = self.src_expr(n.control, n.delayed)
             ticks = self.expr(n.ticks, {})
-            L.append(f"{ind}    /* {n.kind} by {n.control.text()}"
+            nid = self.slot(n.id)
+            L.append(f"{ind}    /* {n.kind} by {self.label(n.control.text())}"
                      f"{' delayed' if n.delayed else ''} ({self.src}:{n.span.line}) */")
-            L.append(f"{ind}    if ({sent}) s->win[{n.id}] = bl_at_least1({ticks});")
-            L.append(f"{ind}    if (s->win[{n.id}] != 0u) {{")
-            L.append(f"{ind}        s->win[{n.id}]--;")
-            L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {n.id}, s->win[{n.id}], 0);")
+            L.append(f"{ind}    if ({sent}) s->win[{nid}] = bl_at_least1({ticks});")
+            L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
+            L.append(f"{ind}        s->win[{nid}]--;")
+            L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")
             if n.kind == "suppress":
                 L += [f"{ind}        got = (uint8_t)({sent});",
-                      f"{ind}        if (got) {{ val = {v}; who = BL_TRACE_NODE + {n.id}; }}"]
+                      f"{ind}        if (got) {{ val = {v}; who = BL_TRACE_NODE + {nid}; }}"]
             else:
                 L.append(f"{ind}        got = 0;")
             L.append(f"{ind}    }}")
         if fresh is not None:
             L.append(f"{ind}    {fresh} = got;")
         L += [f"{ind}    if (got) {target} = val;",
-              f"{ind}    BL_DELIVERED({sink_id}, got, who, {self.trace_value(sink.ty, 'val')});",
+              f"{ind}    BL_DELIVERED({self.slot(sink_id)}, got, who, "
+              f"{self.trace_value(sink.ty, 'val')});",
               f"{ind}}}"]
         return L
 
@@ -771,6 +788,127 @@ class Emitter:
                 if s is not None:
                     out.append(s)
         return out + list(p.act_sinks)
+
+    def schedule_runs(self) -> list[list]:
+        """The schedule cut into runs of consecutive instances of one replicated behavior."""
+        runs: list[list] = []
+        for inst in self.p.schedule:
+            if runs and inst.index is not None and runs[-1][-1].behavior == inst.behavior:
+                runs[-1].append(inst)
+            else:
+                runs.append([inst])
+        return runs
+
+    def instance_body(self, inst, ids) -> list[str]:
+        """Deliver, run, filter outputs: one instance's step 2, at 8 spaces of indent."""
+        P, p = self.P, self.p
+        b = self.behs[inst.behavior]
+        L = [f"        {P}_b_{b.name} *self = &{self.inst_ref(b.name, inst.index)};"]
+        for x in b.inputs:
+            sink = p.in_sinks[(b.name, inst.index, x.name)]
+            if not sink.inbound and not sink.nodes:
+                L.append(f"        self->f_{x.name} = 0;")
+                continue
+            L += self.deliver(sink, f"self->i_{x.name}", f"self->f_{x.name}",
+                              ids[id(sink)], "        ")
+        idx = "0" if inst.index is None else self.slot(inst.index)
+        L.append(f"        {P}_b_{b.name}_run(s, self, {idx});")
+        for x in b.outputs:
+            sink = p.out_sinks.get((b.name, inst.index, x.name))
+            if sink is not None:
+                # the output's own message is the stream its nodes act on
+                L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
+                                  ids[id(sink)], "        ", start_got=f"self->s_{x.name}")
+        return L
+
+    def instances_code(self, group, ids) -> list[str]:
+        """Step 2 for a run of instances: one loop over tables when their code differs only
+        in numbers (the usual case of `for i in ...` wiring), else one block each."""
+        b = self.behs[group[0].behavior]
+        cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
+        where = f"({self.src}:{b.span.line})"
+        if len(group) > 1:
+            bodies, slots = [], []
+            for inst in group:
+                self.slots = []
+                bodies.append(self.instance_body(inst, ids))
+                slots.append(self.slots)
+            self.slots = None
+            if all(x == bodies[0] for x in bodies[1:]):
+                return self.rolled(b, group, bodies[0], slots, cond, where)
+        L = []
+        for inst in group:
+            label = b.name + ("" if inst.index is None else f"[{inst.index}]")
+            L.append(f"    if ({cond}) {{ /* {label} {where} */")
+            L += self.instance_body(inst, ids)
+            L.append("    }")
+        return L
+
+    def actuator_code(self, run, ids) -> list[str]:
+        """Step 3 for the elements of one actuator: rolled into a loop where possible."""
+        def body(sink):
+            target = f"s->out.{sink.name}" + (
+                "" if sink.index is None else f".v[{self.slot(sink.index)}]")
+            return self.deliver(sink, target, None, ids[id(sink)], "    ")
+        if len(run) > 1:
+            bodies, slots = [], []
+            for sink in run:
+                self.slots = []
+                bodies.append(body(sink))
+                slots.append(self.slots)
+            self.slots = None
+            if all(x == bodies[0] for x in bodies[1:]):
+                indices = [sk.index for sk in run]
+                return self.rolled_loop(indices, bodies[0], slots, None,
+                                        f"{run[0].name}[{indices[0]}..{indices[-1]}]", "        ")
+        out = []
+        for sink in run:
+            out += body(sink)
+        return out
+
+    def rolled(self, b, group, body, slots, cond, where) -> list[str]:
+        indices = [inst.index for inst in group]
+        return self.rolled_loop(indices, body, slots, cond,
+                                f"{b.name}[{indices[0]}..{indices[-1]}] {where}", "    ")
+
+    def rolled_loop(self, indices, body, slots, cond, title, extra) -> list[str]:
+        n = len(indices)
+        tables: dict = {}
+        decls = []
+
+        def table(vals) -> str:
+            key = tuple(vals)
+            if key not in tables:
+                name = f"t{len(tables)}"
+                ct = "uint8_t" if max(vals) < 256 else "uint16_t"
+                decls.append(f"        static const {ct} {name}[{n}] = "
+                             f"{{{', '.join(str(v) for v in vals)}}};")
+                tables[key] = name
+            return tables[key]
+
+        seq = indices == list(range(n))
+        index_expr = "(uint8_t)k" if seq else f"{table(indices)}[k]"
+        subst = {}
+        for j in range(len(slots[0])):
+            vals = [sl[j] for sl in slots]
+            if all(v == vals[0] for v in vals):
+                subst[j] = str(vals[0])
+            elif vals == indices:
+                subst[j] = "index"
+            else:
+                subst[j] = f"{table(vals)}[k]"
+        import re
+        fill = re.compile(r"@([0-9]+)@")
+        lines = [extra + fill.sub(lambda m: subst[int(m.group(1))], x) for x in body]
+        L = [f"    {{ /* {title}: one loop, numbers from tables */"]
+        L += decls
+        L += ["        unsigned k;", f"        for (k = 0u; k < {n}u; k++) {{",
+              f"            const uint8_t index = {index_expr};"]
+        if cond not in (None, "1"):
+            L.append(f"            if (!{cond}) continue;")
+        L += lines
+        L += ["        }", "    }"]
+        return L
 
     def tick_body(self) -> list[str]:
         P, p = self.P, self.p
@@ -789,35 +927,17 @@ class Emitter:
                 else:
                     L.append(f"    s->b_{b.name}.s_{x.name} = 0;")
         L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
-        mod_of = {b.name: b.module for b in p.behaviors}
-        for inst in p.schedule:
-            b = self.behs[inst.behavior]
-            ref = self.inst_ref(b.name, inst.index)
-            label = b.name + ("" if inst.index is None else f"[{inst.index}]")
-            mod = mod_of[b.name]
-            cond = f"s->mod_active[{self.mod_index[mod]}]" if mod else "1"
-            L.append(f"    if ({cond}) {{ /* {label} ({self.src}:{b.span.line}) */")
-            L.append(f"        {P}_b_{b.name} *self = &{ref};")
-            for x in b.inputs:
-                sink = p.in_sinks[(b.name, inst.index, x.name)]
-                if not sink.inbound and not sink.nodes:
-                    L.append(f"        self->f_{x.name} = 0;")
-                    continue
-                L += self.deliver(sink, f"self->i_{x.name}", f"self->f_{x.name}",
-                                  ids[id(sink)], "        ")
-            idx = "0" if inst.index is None else str(inst.index)
-            L.append(f"        {P}_b_{b.name}_run(s, self, {idx});")
-            for x in b.outputs:
-                sink = p.out_sinks.get((b.name, inst.index, x.name))
-                if sink is not None:
-                    # the output's own message is the stream its nodes act on
-                    L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
-                                      ids[id(sink)], "        ", start_got=f"self->s_{x.name}")
-            L.append("    }")
+        for group in self.schedule_runs():
+            L += self.instances_code(group, ids)
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
+        runs: list[list] = []
         for sink in p.act_sinks:
-            target = f"s->out.{sink.name}" + ("" if sink.index is None else f".v[{sink.index}]")
-            L += self.deliver(sink, target, None, ids[id(sink)], "    ")
+            if runs and sink.index is not None and runs[-1][-1].name == sink.name:
+                runs[-1].append(sink)
+            else:
+                runs.append([sink])
+        for run in runs:
+            L += self.actuator_code(run, ids)
         L.append("    /* 4. timers and counters of running behaviors advance */")
         for b in p.behaviors:
             lines = []
@@ -832,9 +952,15 @@ class Emitter:
             if not lines:
                 continue
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
-            for i in self.instances_of(b):
-                iid = f"{self.inst_ids()[b.name] + (i or 0)}u"
-                L.append(f"    if ({cond}) {{ {P}_b_{b.name} *self = &{self.inst_ref(b.name, i)};")
+            if b.replicated:
+                iid = f"{self.inst_ids()[b.name]}u + k"
+                L.append(f"    if ({cond}) {{ unsigned k; for (k = 0u; k < {b.count}u; k++) {{ "
+                         f"{P}_b_{b.name} *self = &s->b_{b.name}[k];")
+                L += ["        " + x.replace("{iid}", iid) for x in lines]
+                L.append("    } }")
+            else:
+                iid = f"{self.inst_ids()[b.name]}u"
+                L.append(f"    if ({cond}) {{ {P}_b_{b.name} *self = &s->b_{b.name};")
                 L += ["        " + x.replace("{iid}", iid) for x in lines]
                 L.append("    }")
         L.append("    /* 5. delayed wires see this tick's messages next tick */")

@@ -8,7 +8,7 @@
 #define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
 #define BL_EVENT(k, w, h, v) ((void)0)
-#define BL_DELIVERED(id, got, who, v) ((void)(who))
+#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(who))
 #endif
 
 
@@ -236,185 +236,42 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_pass = 0; }
     s->b_Avg.s_corr = 0;
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
-    if (1) { /* Leg[0] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[0];
-        { /* Leg[0].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[0] @0 */
-                val = s->in.force_beta.v[0];
-                got = 1;
-                who = 0;
+    { /* Leg[0..5] (tests/golden/c_legs.bl:18): one loop, numbers from tables */
+        static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
+        static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
+        static const uint8_t t2[6] = {1, 3, 5, 7, 9, 11};
+        unsigned k;
+        for (k = 0u; k < 6u; k++) {
+            const uint8_t index = (uint8_t)k;
+            legs_b_Leg *self = &s->b_Leg[index];
+            { /* Leg[.].load */
+                uint8_t got = 0;
+                int32_t who = -1;
+                int16_t val = self->i_load;
+                if (1) { /* force_beta[.] @0 */
+                    val = s->in.force_beta.v[index];
+                    got = 1;
+                    who = 0;
+                }
+                self->f_load = got;
+                if (got) self->i_load = val;
+                BL_DELIVERED(t0[k], got, who, val);
             }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(0, got, who, val);
-        }
-        { /* Leg[0].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[3].ds_pass) { /* Leg[3].pass @0 */
-                val = s->b_Leg[3].d_pass;
-                got = 1;
-                who = 0;
+            { /* Leg[.].token */
+                uint8_t got = 0;
+                int32_t who = -1;
+                uint8_t val = self->i_token;
+                if (s->b_Leg[t1[k]].ds_pass) { /* Leg[.].pass @0 */
+                    val = s->b_Leg[t1[k]].d_pass;
+                    got = 1;
+                    who = 0;
+                }
+                self->f_token = got;
+                if (got) self->i_token = val;
+                BL_DELIVERED(t2[k], got, who, val);
             }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(1, got, who, val);
+            legs_b_Leg_run(s, self, index);
         }
-        legs_b_Leg_run(s, self, 0);
-    }
-    if (1) { /* Leg[1] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[1];
-        { /* Leg[1].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[1] @0 */
-                val = s->in.force_beta.v[1];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(2, got, who, val);
-        }
-        { /* Leg[1].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[0].ds_pass) { /* Leg[0].pass @0 */
-                val = s->b_Leg[0].d_pass;
-                got = 1;
-                who = 0;
-            }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(3, got, who, val);
-        }
-        legs_b_Leg_run(s, self, 1);
-    }
-    if (1) { /* Leg[2] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[2];
-        { /* Leg[2].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[2] @0 */
-                val = s->in.force_beta.v[2];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(4, got, who, val);
-        }
-        { /* Leg[2].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[1].ds_pass) { /* Leg[1].pass @0 */
-                val = s->b_Leg[1].d_pass;
-                got = 1;
-                who = 0;
-            }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(5, got, who, val);
-        }
-        legs_b_Leg_run(s, self, 2);
-    }
-    if (1) { /* Leg[3] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[3];
-        { /* Leg[3].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[3] @0 */
-                val = s->in.force_beta.v[3];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(6, got, who, val);
-        }
-        { /* Leg[3].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[4].ds_pass) { /* Leg[4].pass @0 */
-                val = s->b_Leg[4].d_pass;
-                got = 1;
-                who = 0;
-            }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(7, got, who, val);
-        }
-        legs_b_Leg_run(s, self, 3);
-    }
-    if (1) { /* Leg[4] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[4];
-        { /* Leg[4].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[4] @0 */
-                val = s->in.force_beta.v[4];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(8, got, who, val);
-        }
-        { /* Leg[4].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[5].ds_pass) { /* Leg[5].pass @0 */
-                val = s->b_Leg[5].d_pass;
-                got = 1;
-                who = 0;
-            }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(9, got, who, val);
-        }
-        legs_b_Leg_run(s, self, 4);
-    }
-    if (1) { /* Leg[5] (tests/golden/c_legs.bl:18) */
-        legs_b_Leg *self = &s->b_Leg[5];
-        { /* Leg[5].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            int16_t val = self->i_load;
-            if (1) { /* force_beta[5] @0 */
-                val = s->in.force_beta.v[5];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            if (got) self->i_load = val;
-            BL_DELIVERED(10, got, who, val);
-        }
-        { /* Leg[5].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            uint8_t val = self->i_token;
-            if (s->b_Leg[2].ds_pass) { /* Leg[2].pass @0 */
-                val = s->b_Leg[2].d_pass;
-                got = 1;
-                who = 0;
-            }
-            self->f_token = got;
-            if (got) self->i_token = val;
-            BL_DELIVERED(11, got, who, val);
-        }
-        legs_b_Leg_run(s, self, 5);
     }
     if (s->mod_active[0]) { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
@@ -434,169 +291,41 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         legs_b_Avg_run(s, self, 0);
     }
     /* 3. actuators: arbitration and nodes, holding the last value */
-    { /* beta[0] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[0];
-        if (s->b_Leg[0].s_beta) { /* Leg[0].beta @10 */
-            val = s->b_Leg[0].o_beta;
-            got = 1;
-            who = 0;
+    { /* beta[0..5]: one loop, numbers from tables */
+        static const uint8_t t0[6] = {13, 14, 15, 16, 17, 18};
+        unsigned k;
+        for (k = 0u; k < 6u; k++) {
+            const uint8_t index = (uint8_t)k;
+            { /* beta[.] */
+                uint8_t got = 0;
+                int32_t who = -1;
+                int16_t val = s->out.beta.v[index];
+                if (s->b_Leg[index].s_beta) { /* Leg[.].beta @10 */
+                    val = s->b_Leg[index].o_beta;
+                    got = 1;
+                    who = 0;
+                }
+                /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+                if (s->b_Avg.s_corr) s->win[index] = bl_at_least1(UINT32_C(5));
+                if (s->win[index] != 0u) {
+                    s->win[index]--;
+                    BL_EVENT(BL_TRACE_WINDOW, index, s->win[index], 0);
+                    got = (uint8_t)(s->b_Avg.s_corr);
+                    if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + index; }
+                }
+                if (got) s->out.beta.v[index] = val;
+                BL_DELIVERED(t0[k], got, who, val);
+            }
         }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[0] = bl_at_least1(UINT32_C(5));
-        if (s->win[0] != 0u) {
-            s->win[0]--;
-            BL_EVENT(BL_TRACE_WINDOW, 0, s->win[0], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 0; }
-        }
-        if (got) s->out.beta.v[0] = val;
-        BL_DELIVERED(13, got, who, val);
-    }
-    { /* beta[1] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[1];
-        if (s->b_Leg[1].s_beta) { /* Leg[1].beta @10 */
-            val = s->b_Leg[1].o_beta;
-            got = 1;
-            who = 0;
-        }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[1] = bl_at_least1(UINT32_C(5));
-        if (s->win[1] != 0u) {
-            s->win[1]--;
-            BL_EVENT(BL_TRACE_WINDOW, 1, s->win[1], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 1; }
-        }
-        if (got) s->out.beta.v[1] = val;
-        BL_DELIVERED(14, got, who, val);
-    }
-    { /* beta[2] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[2];
-        if (s->b_Leg[2].s_beta) { /* Leg[2].beta @10 */
-            val = s->b_Leg[2].o_beta;
-            got = 1;
-            who = 0;
-        }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[2] = bl_at_least1(UINT32_C(5));
-        if (s->win[2] != 0u) {
-            s->win[2]--;
-            BL_EVENT(BL_TRACE_WINDOW, 2, s->win[2], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 2; }
-        }
-        if (got) s->out.beta.v[2] = val;
-        BL_DELIVERED(15, got, who, val);
-    }
-    { /* beta[3] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[3];
-        if (s->b_Leg[3].s_beta) { /* Leg[3].beta @10 */
-            val = s->b_Leg[3].o_beta;
-            got = 1;
-            who = 0;
-        }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[3] = bl_at_least1(UINT32_C(5));
-        if (s->win[3] != 0u) {
-            s->win[3]--;
-            BL_EVENT(BL_TRACE_WINDOW, 3, s->win[3], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 3; }
-        }
-        if (got) s->out.beta.v[3] = val;
-        BL_DELIVERED(16, got, who, val);
-    }
-    { /* beta[4] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[4];
-        if (s->b_Leg[4].s_beta) { /* Leg[4].beta @10 */
-            val = s->b_Leg[4].o_beta;
-            got = 1;
-            who = 0;
-        }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[4] = bl_at_least1(UINT32_C(5));
-        if (s->win[4] != 0u) {
-            s->win[4]--;
-            BL_EVENT(BL_TRACE_WINDOW, 4, s->win[4], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 4; }
-        }
-        if (got) s->out.beta.v[4] = val;
-        BL_DELIVERED(17, got, who, val);
-    }
-    { /* beta[5] */
-        uint8_t got = 0;
-        int32_t who = -1;
-        int16_t val = s->out.beta.v[5];
-        if (s->b_Leg[5].s_beta) { /* Leg[5].beta @10 */
-            val = s->b_Leg[5].o_beta;
-            got = 1;
-            who = 0;
-        }
-        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-        if (s->b_Avg.s_corr) s->win[5] = bl_at_least1(UINT32_C(5));
-        if (s->win[5] != 0u) {
-            s->win[5]--;
-            BL_EVENT(BL_TRACE_WINDOW, 5, s->win[5], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
-            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 5; }
-        }
-        if (got) s->out.beta.v[5] = val;
-        BL_DELIVERED(18, got, who, val);
     }
     /* 4. timers and counters of running behaviors advance */
-    if (1) { legs_b_Leg *self = &s->b_Leg[0];
+    if (1) { unsigned k; for (k = 0u; k < 6u; k++) { legs_b_Leg *self = &s->b_Leg[k];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
             self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 0u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            BL_EVENT(BL_TRACE_TIMER, 0u + k, 0 * 4 + BL_TIMER_EXPIRE, 0);
         } }
-    }
-    if (1) { legs_b_Leg *self = &s->b_Leg[1];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 1u, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    }
-    if (1) { legs_b_Leg *self = &s->b_Leg[2];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 2u, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    }
-    if (1) { legs_b_Leg *self = &s->b_Leg[3];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 3u, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    }
-    if (1) { legs_b_Leg *self = &s->b_Leg[4];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 4u, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    }
-    if (1) { legs_b_Leg *self = &s->b_Leg[5];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 5u, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    }
+    } }
     /* 5. delayed wires see this tick's messages next tick */
     s->b_Leg[0].d_pass = s->b_Leg[0].o_pass;
     s->b_Leg[0].ds_pass = s->b_Leg[0].s_pass;

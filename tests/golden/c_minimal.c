@@ -8,7 +8,7 @@
 #define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
 #define BL_EVENT(k, w, h, v) ((void)0)
-#define BL_DELIVERED(id, got, who, v) ((void)(who))
+#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(who))
 #endif
 
 
