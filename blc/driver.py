@@ -2,10 +2,16 @@
 from __future__ import annotations
 
 import os
+import sys
 
 from .check import check_program
 from .diagnostics import CompileError, Reporter
 from .loader import load_program
+
+
+# The checker recurses over the syntax tree, at most parse.MAX_DEPTH levels of it, a few
+# Python frames a level.
+sys.setrecursionlimit(max(sys.getrecursionlimit(), 8000))
 
 
 def compile_ir(path: str, include=(), werror=False):

@@ -401,6 +401,7 @@ class Emitter:
             "runs": runs, "inits": inits, "mod_inits": mod_inits,
             "init_body": self.init_body(), "tick_body": tick_body,
             "act_init": act_init, "act_safe": act_safe, "has_params": bool(params),
+            "step_fns": self.step_fns,
         }
 
     def decl(self, t: Type, name: str) -> str:
@@ -429,32 +430,16 @@ class Emitter:
 
     def called_functions(self) -> set:
         """Functions some behavior or node can reach; the others are checked, not emitted."""
-        calls: dict = {}
-
-        def walk(x, into: set):
-            if isinstance(x, ir.Call):
-                into.add(x.fn)
-            for v in getattr(x, "__dict__", {}).values():
-                if isinstance(v, list):
-                    for y in v:
-                        for z in (y if isinstance(y, tuple) else (y,)):
-                            walk(z, into)
-                elif hasattr(v, "__dict__") and not isinstance(v, type):
-                    walk(v, into)
-
-        for f in self.p.functions:
-            calls[f.name] = set()
-            walk(f, calls[f.name])
-        roots: set = set()
+        calls = {f.name: {x.fn for x in ir.walk(*f.body) if isinstance(x, ir.Call)}
+                 for f in self.p.functions}
+        tops: list = []
         for b in self.p.behaviors:
-            for r in b.rules:
-                walk(r, roots)
+            tops += b.rules
             if b.machine:
-                walk(b.machine, roots)
+                tops.append(b.machine)
         sinks = list(self.p.in_sinks.values()) + list(self.p.out_sinks.values()) + self.p.act_sinks
-        for sk in sinks:
-            for n in sk.nodes:
-                walk(n.ticks, roots)
+        tops += [n.ticks for sk in sinks for n in sk.nodes]
+        roots = {x.fn for x in ir.walk(*tops) if isinstance(x, ir.Call)}
         seen, todo = set(), list(roots)
         while todo:
             n = todo.pop()
@@ -927,8 +912,20 @@ class Emitter:
                 else:
                     L.append(f"    s->b_{b.name}.s_{x.name} = 0;")
         L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
-        for group in self.schedule_runs():
-            L += self.instances_code(group, ids)
+        # each run of the schedule is a function of its own: P_tick stays short, and the C
+        # compiler's time grows with the program instead of with the square of P_tick's size
+        self.step_fns = []
+        for k, group in enumerate(self.schedule_runs()):
+            b = self.behs[group[0].behavior]
+            idx = "" if group[0].index is None else (
+                f"[{group[0].index}]" if len(group) == 1 else
+                f"[{group[0].index}..{group[-1].index}]")
+            name = f"{P}_step{k}_{b.name}"
+            body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;"]
+            body += self.instances_code(group, ids)
+            self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s)",
+                                  "title": f"step 2, {b.name}{idx}", "body": body})
+            L.append(f"    {name}(s);")
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
         runs: list[list] = []
         for sink in p.act_sinks:

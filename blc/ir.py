@@ -519,3 +519,33 @@ def dump(p: Program) -> str:
             f"{b}{'' if i is None else f'[{i}]'}.{port}"
             for b, i, port in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2]))))
     return "\n".join(L) + "\n"
+
+
+# ---- traversal --------------------------------------------------------------------------
+_NODES = (Expr, Let, Assign, If, For, Return, Send, Start, Stop, Activate, ExprStmt, Rule,
+          Transition, State, Machine, Function, Node)
+
+
+def children(x):
+    """The IR nodes directly inside x (expressions, statements, rules, states); never spans,
+    types or sources, so a walk costs the size of the IR and nothing more."""
+    for v in vars(x).values():
+        if isinstance(v, _NODES):
+            yield v
+        elif isinstance(v, list):
+            for y in v:
+                if isinstance(y, _NODES):
+                    yield y
+                elif isinstance(y, tuple):  # StructE fields: (name, Expr)
+                    for z in y:
+                        if isinstance(z, _NODES):
+                            yield z
+
+
+def walk(*roots):
+    """Every IR node under the roots, each once per occurrence, depth first."""
+    stack = list(roots)
+    while stack:
+        x = stack.pop()
+        yield x
+        stack.extend(children(x))

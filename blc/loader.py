@@ -62,7 +62,8 @@ def load_program(path: str, include: list[str], rep: Reporter) -> list[A.Unit] |
                 found = resolve_import(it.path, os.path.dirname(p), include)
                 if found is None:
                     dirs = [os.path.dirname(p) or "."] + list(include) + [str(STDLIB)]
-                    rep.error("BL0006", f"cannot find import `{it.path}`", it.span,
+                    shown = it.path.encode("unicode_escape").decode("ascii")
+                    rep.error("BL0006", f"cannot find import `{shown}`", it.span,
                               notes=["searched: " + ", ".join(_display(d) for d in dirs)])
                     continue
                 visit(found, it.span)

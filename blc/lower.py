@@ -53,21 +53,12 @@ def _types_in_order(prog: ir.Program) -> list:
             return
         seen[t] = None
 
-    def walk(x):
-        if isinstance(x, ir.Expr):
-            add(x.ty)
-        if isinstance(x, (ir.Let, ir.For)):
-            add(x.ty)
-        for v in getattr(x, "__dict__", {}).values():
-            if isinstance(v, list):
-                for y in v:
-                    if isinstance(y, tuple):
-                        for z in y:
-                            walk(z)
-                    else:
-                        walk(y)
-            elif hasattr(v, "__dict__") and not isinstance(v, type):
-                walk(v)
+    def walk(*roots):
+        for x in ir.walk(*roots):
+            if isinstance(x, ir.Expr):
+                add(x.ty)
+            elif isinstance(x, (ir.Let, ir.For)):
+                add(x.ty)
 
     for _n, t, *_ in prog.params + prog.sensors + prog.actuators:
         add(t)
@@ -77,14 +68,13 @@ def _types_in_order(prog: ir.Program) -> list:
         for _n, t in f.params:
             add(t)
         add(f.ret)
-        walk(f)
+        walk(*f.body)
     for b in prog.behaviors:
         for p in b.inputs + b.outputs:
             add(p.ty)
         for v in b.vars:
             add(v.ty)
-        for r in b.rules:
-            walk(r)
+        walk(*b.rules)
         if b.machine:
             walk(b.machine)
     for m in prog.modules:

@@ -12,7 +12,7 @@ from . import ast as A
 from .diagnostics import Reporter
 from .source import SourceFile, Span
 
-MAX_DEPTH = 120  # deepest tree accepted; keeps every later (recursive) stage within Python's stack
+MAX_DEPTH = 400  # deepest syntax tree accepted; keeps every later (recursive) stage bounded
 
 _FRIENDLY = {
     "NAME": "a name", "INT": "an integer", "FLOAT": "a number", "STRING": "a string",

@@ -360,28 +360,11 @@ def _modules(d: Declarations, behaviors) -> list:
 
 def _mark_own_elements(behaviors, owner):
     """In a replicated writer, `v[index]` reads the element it owns (this tick's value)."""
-    def walk(x):
-        if isinstance(x, ir.IndexE) and isinstance(x.a, ir.Ref) and x.a.kind == "shared" \
-                and isinstance(x.i, ir.Ref) and x.i.kind == "index":
-            w = owner.get((x.a.module, x.a.name))
-            if w is not None and w[0] == current[0]:
-                x.a.access = "cur"
-        for v in getattr(x, "__dict__", {}).values():
-            if isinstance(v, list):
-                for y in v:
-                    if isinstance(y, tuple):
-                        for z in y:
-                            walk(z)
-                    else:
-                        walk(y)
-            elif isinstance(v, (ir.Expr, ir.Let, ir.Assign, ir.If, ir.For, ir.Return, ir.Send,
-                                ir.Start, ir.ExprStmt, ir.Rule, ir.Machine, ir.State,
-                                ir.Transition)):
-                walk(v)
-    current = [None]
     for b in behaviors:
-        current[0] = b.name
-        for r in b.rules:
-            walk(r)
-        if b.machine:
-            walk(b.machine)
+        roots = list(b.rules) + ([b.machine] if b.machine else [])
+        for x in ir.walk(*roots):
+            if isinstance(x, ir.IndexE) and isinstance(x.a, ir.Ref) and x.a.kind == "shared" \
+                    and isinstance(x.i, ir.Ref) and x.i.kind == "index":
+                w = owner.get((x.a.module, x.a.name))
+                if w is not None and w[0] == b.name:
+                    x.a.access = "cur"

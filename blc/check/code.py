@@ -128,7 +128,10 @@ class CodeChecker:
         self.err("BL0203", f"integer literal {v} is too large for any integer type", e.span)
 
     def fixed_lit(self, v: float, t: FixedT, span):
-        raw = round(v * (1 << t.fbits))
+        scaled = v * (1 << t.fbits)
+        if math.isinf(scaled) or math.isnan(scaled):
+            self.err("BL0203", f"literal {v:g} does not fit in `{t}`", span)
+        raw = round(scaled)
         st = t.storage
         if not st.lo <= raw <= st.hi:
             lo, hi = st.lo / (1 << t.fbits), st.hi / (1 << t.fbits)
@@ -362,6 +365,10 @@ class CodeChecker:
             self.err("BL0103", f"`{e.name}` is not a struct or function", e.name_span)
         fn = self.p.fns.get(e.name)
         if fn is None:
+            what = self.p.kind_of(e.name)
+            if what:
+                self.err("BL0103", f"`{e.name}` is a {what}, not a function", e.name_span,
+                         notes=self.p.declared_note(e.name))
             self.unknown(e.name, e.name_span, scope)
         sig = self.p.fn_sig(e.name)
         if scope.where == "const":

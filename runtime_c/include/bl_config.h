@@ -11,6 +11,16 @@
 #define BL_INLINE static inline
 #endif
 
+/* BL_NOINLINE keeps a function out of its caller: generated code marks its per-behavior
+ * steps with it so that no single C function grows with the whole program. */
+#ifndef BL_NOINLINE
+#if defined(__GNUC__)
+#define BL_NOINLINE __attribute__((noinline))
+#else
+#define BL_NOINLINE
+#endif
+#endif
+
 /* Define BL_TRACE (e.g. -DBL_TRACE) to compile in the trace hook of every program. */
 
 #endif

@@ -224,18 +224,11 @@ void legs_set_trace(legs_state *s, bl_trace_fn fn, void *user)
 }
 #endif
 
-/* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
-void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
+/* step 2, Leg[0..5]: deliver inputs, run rules, apply output nodes */
+static BL_NOINLINE void legs_step0_Leg(legs_state *s)
 {
     const legs_params *prm = &s->params;
     (void)prm;
-    /* 1. latch the sensors */
-    s->in = *in;
-    /* ... and no message has been sent yet this tick */
-    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_beta = 0; }
-    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_pass = 0; }
-    s->b_Avg.s_corr = 0;
-    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     { /* Leg[0..5] (tests/golden/c_legs.bl:18): one loop, numbers from tables */
         static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
         static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
@@ -273,6 +266,13 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             legs_b_Leg_run(s, self, index);
         }
     }
+}
+
+/* step 2, Avg: deliver inputs, run rules, apply output nodes */
+static BL_NOINLINE void legs_step1_Avg(legs_state *s)
+{
+    const legs_params *prm = &s->params;
+    (void)prm;
     if (s->mod_active[0]) { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
         { /* Avg.fb */
@@ -290,6 +290,22 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         }
         legs_b_Avg_run(s, self, 0);
     }
+}
+
+/* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
+void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
+{
+    const legs_params *prm = &s->params;
+    (void)prm;
+    /* 1. latch the sensors */
+    s->in = *in;
+    /* ... and no message has been sent yet this tick */
+    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_beta = 0; }
+    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_pass = 0; }
+    s->b_Avg.s_corr = 0;
+    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
+    legs_step0_Leg(s);
+    legs_step1_Avg(s);
     /* 3. actuators: arbitration and nodes, holding the last value */
     { /* beta[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {13, 14, 15, 16, 17, 18};

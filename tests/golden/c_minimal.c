@@ -93,16 +93,11 @@ void minimal_set_trace(minimal_state *s, bl_trace_fn fn, void *user)
 }
 #endif
 
-/* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
-void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators *out)
+/* step 2, Blink: deliver inputs, run rules, apply output nodes */
+static BL_NOINLINE void minimal_step0_Blink(minimal_state *s)
 {
     const minimal_params *prm = &s->params;
     (void)prm;
-    /* 1. latch the sensors */
-    s->in = *in;
-    /* ... and no message has been sent yet this tick */
-    s->b_Blink.s_light = 0;
-    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     if (1) { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
         { /* Blink.pressed */
@@ -120,6 +115,19 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
         }
         minimal_b_Blink_run(s, self, 0);
     }
+}
+
+/* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
+void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators *out)
+{
+    const minimal_params *prm = &s->params;
+    (void)prm;
+    /* 1. latch the sensors */
+    s->in = *in;
+    /* ... and no message has been sent yet this tick */
+    s->b_Blink.s_light = 0;
+    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
+    minimal_step0_Blink(s);
     /* 3. actuators: arbitration and nodes, holding the last value */
     { /* led */
         uint8_t got = 0;
