@@ -21,8 +21,9 @@ sim: $(STAMP)
 	$(PY) -m sim_harness --program controllers/walk.bl --terrain flat --seed 0 --duration 20 --out out/sim
 
 bench: $(STAMP)
-	$(PY) bench/compile_speed.py
-	$(PY) -m sim_harness bench
+	$(PY) bench/compile_speed.py --gcc-timeout 120
+	$(PY) -m sim_harness bench --program controllers/walk.bl
+	$(PY) bench/firmware.py --program controllers/walk.bl --mcu atmega2560
 
 eval: $(STAMP)
 	$(PY) -m sim_harness.eval

@@ -112,8 +112,8 @@ module Bal{k} inactive reset {{
 
 behavior Arm{k} {{
   in tilt: i16;
-  out on: bool;
-  on tilt(t) {{ send on(abs(t) > 50); }}
+  out arm: bool;
+  on tilt(t) {{ send arm(abs(t) > 50); }}
 }}
 
 for i in 0..6 {{
@@ -127,9 +127,9 @@ wire Leg{k}[0].beta -> Mon{k}.level;
 wire tilt{k} -> Mon{k}.tilt, Arm{k}.tilt;
 wire Mon{k}.cmd -> beta{k}[1] @ 20;
 wire Mon{k}.mode -> mode{k};
-wire Arm{k}.on -> Bal{k}.active;
+wire Arm{k}.arm -> Bal{k}.active;
 suppress Leg{k}[2].load with Mon{k}.cmd for 3 ticks;
-inhibit beta{k}[3] by Arm{k}.on for 200 ms;
+inhibit beta{k}[3] by Arm{k}.arm for 200 ms;
 """
 
 UNIT_LINES = UNIT.count("\n")

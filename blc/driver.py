@@ -1,6 +1,8 @@
 """The pipeline from a path to checked IR, shared by the CLI, the tests and the harness."""
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 import sys
 
@@ -14,8 +16,27 @@ from .loader import load_program
 sys.setrecursionlimit(max(sys.getrecursionlimit(), 8000))
 
 
+@contextlib.contextmanager
+def no_gc():
+    """The compiler makes millions of small objects and frees few; Python's cycle collector
+    would rescan them all again and again (quadratic on big programs). Nothing here makes
+    cycles that matter, so it is paused while compiling."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def compile_ir(path: str, include=(), werror=False):
     """Returns (program or None, reporter)."""
+    with no_gc():
+        return _compile_ir(path, include, werror)
+
+
+def _compile_ir(path: str, include, werror):
     rep = Reporter(werror)
     try:
         units = load_program(path, list(include), rep)

@@ -22,10 +22,13 @@ def _env() -> jinja2.Environment:
 
 def emit(prog: ir.Program, header_name: str, source_display: str) -> tuple[str, str]:
     """The .c and .h text for a program."""
-    e = Emitter(prog, source_display)
-    ctx = e.context(header_name)
-    env = _env()
-    return env.get_template("prog.c.j2").render(**ctx), env.get_template("prog.h.j2").render(**ctx)
+    from .driver import no_gc
+    with no_gc():
+        e = Emitter(prog, source_display)
+        ctx = e.context(header_name)
+        env = _env()
+        return (env.get_template("prog.c.j2").render(**ctx),
+                env.get_template("prog.h.j2").render(**ctx))
 
 
 def bare(c: str) -> str:
@@ -636,12 +639,16 @@ class Emitter:
                 "body": body}
 
     def nodes_of_module(self, m: ir.Module):
-        members = set(m.behaviors)
+        if not hasattr(self, "_mod_nodes"):
+            by_beh: dict = {}
+            for sinks in (self.p.in_sinks, self.p.out_sinks):
+                for (bn, i, port), sink in sorted(sinks.items(),
+                                                  key=lambda kv: (kv[0][0], kv[0][1] or 0, kv[0][2])):
+                    by_beh.setdefault(bn, []).extend(sink.nodes)
+            self._mod_nodes = by_beh
         out = []
-        for sinks in (self.p.in_sinks, self.p.out_sinks):
-            for (bn, _i, _port), sink in sorted(sinks.items(), key=lambda kv: (kv[0][0], kv[0][1] or 0, kv[0][2])):
-                if bn in members:
-                    out.extend(sink.nodes)
+        for bn in sorted(set(m.behaviors)):
+            out.extend(self._mod_nodes.get(bn, []))
         return out
 
     def init_body(self) -> list[str]:

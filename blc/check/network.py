@@ -50,6 +50,7 @@ class _NetChecker:
         self.edges: dict = {}       # (beh, idx) -> {(beh, idx): span}
         self.seen_wires: dict = {}
         self.used_ports: set = set()
+        self.act_wired: dict = {}   # actuator -> the sinks made for it (whole or elements)
 
     # ---- expansion -----------------------------------------------------------------
     def scope(self, env):
@@ -163,26 +164,21 @@ class _NetChecker:
         if e.kind == "actuator":
             key = (e.name, e.index)
             other = (e.name, None) if e.index is not None else None
-            clash = [k for k in net.act_sinks if k[0] == e.name
-                     and (k == other or (e.index is None and k[1] is not None))]
-            if clash:
+            wired = self.act_wired.setdefault(e.name, set())
+            if (other is not None and other in wired) or \
+                    (e.index is None and any(k[1] is not None for k in wired)):
                 self.code.err("BL0305", f"actuator `{e.name}` is wired both as a whole and "
                               "element by element", e.span)
             if key not in net.act_sinks:
-                res = next(a[4] for a in self.d_actuators() if a[0] == e.name)
+                a = self.d.actuators[e.name]
+                res = a.resolve[0] if a.resolve else None
                 net.act_sinks[key] = ir.Sink("actuator", e.name, e.index, None, e.ty, res)
+                wired.add(key)
             return net.act_sinks[key]
         key = e.name
         if key not in net.mod_sinks:
             net.mod_sinks[key] = ir.Sink("module", e.name, None, None, BOOL)
         return net.mod_sinks[key]
-
-    def d_actuators(self):
-        out = []
-        for name, a in self.d.actuators.items():
-            res = a.resolve[0] if a.resolve else None
-            out.append((name, None, None, None, res))
-        return out
 
     def owner(self, sink: ir.Sink):
         if sink.kind in ("in", "out"):
