@@ -112,4 +112,5 @@ def _trace_table(p: ir.Program) -> dict:
     outs = [f"{b}{'' if i is None else f'[{i}]'}.{port}"
             for (b, i, port), _k in sorted(e.out_ids().items(), key=lambda kv: kv[1])]
     return {"sinks": sinks, "instances": insts, "outputs": outs,
-            "modules": [m.name for m in p.modules]}
+            "modules": [m.name for m in p.modules],
+            "modules_active": [m.active for m in p.modules]}

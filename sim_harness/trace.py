@@ -7,6 +7,7 @@ import io
 import os
 
 TRACE_DELIVER, TRACE_STATE, TRACE_NODE = 1, 2, 0x10000
+TRACE_WINDOW, TRACE_SEND, TRACE_TIMER, TRACE_MODULE = 3, 4, 5, 6   # bl_runtime.h
 _EVENT = None   # ctypes types, made on first use
 
 
@@ -15,7 +16,8 @@ def _event_types():
     if _EVENT is None:
         class Event(ctypes.Structure):
             _fields_ = [("tick", ctypes.c_uint32), ("kind", ctypes.c_uint16),
-                        ("what", ctypes.c_uint16), ("who", ctypes.c_int32)]
+                        ("what", ctypes.c_uint16), ("who", ctypes.c_int32),
+                        ("value", ctypes.c_int64)]
         _EVENT = (Event, ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.POINTER(Event)))
     return _EVENT
 
@@ -67,7 +69,7 @@ class TraceLog:
         tr = manifest["trace"]
         self.sinks = tr["sinks"]
         self.insts = {i["id"]: i for i in tr["instances"]}
-        self.events: list = []            # (tick, kind, what, who)
+        self.events: list = []            # (tick, kind, what, who, value)
         self.sensors: list = []           # per tick: struct bytes
         self.actuators: list = []
         self._cb = None
@@ -79,7 +81,7 @@ class TraceLog:
 
         def on_event(_user, ev):
             e = ev.contents
-            events.append((e.tick, e.kind, e.what, e.who))
+            events.append((e.tick, e.kind, e.what, e.who, e.value))
         if self._cb is None:
             self._cb = Fn(on_event)   # one reference for the library's lifetime
         try:
@@ -111,7 +113,10 @@ class TraceLog:
 
     def rows(self):
         """One dict a tick: tick, every sensor and actuator scalar, each sink's winner
-        (`d:SINK`, empty when nothing arrived) and each machine's state (`state:INSTANCE`)."""
+        (`d:SINK`, empty when nothing arrived), each machine's state (`state:INSTANCE`), each
+        message sent on an output (`o:OUTPUT`, empty when none), each node's window (`w:NODE`,
+        ticks it still covers counting this one, 0 when closed), each timer running at the end
+        of the tick (`t:INSTANCE.TIMER`) and each module active in the tick (`m:MODULE`)."""
         from blc.binding import struct_of, to_py
         S = struct_of(self.man["sensors"]["fields"])
         A = struct_of(self.man["actuators"]["fields"])
@@ -119,6 +124,13 @@ class TraceLog:
         acols = scalars(self.man["actuators"]["fields"])
         machines = [i for i in self.man["trace"]["instances"] if i["states"]]
         state = {i["id"]: "" for i in machines}
+        timers = self.timer_columns()
+        running = {key: 0 for key, _name in timers}
+        tr = self.man["trace"]
+        outputs = tr.get("outputs", [])
+        modules = tr.get("modules", [])
+        active = {k: int(a) for k, a in enumerate(tr.get("modules_active", [True] * len(modules)))}
+        nodes = self.node_columns()
         ev = sorted(self.events, key=lambda e: e[0])   # the hook reports in tick order already
         k = 0
         for t, (sb, ab) in enumerate(zip(self.sensors, self.actuators)):
@@ -132,19 +144,52 @@ class TraceLog:
                 row["s:" + name] = _raw(_get(sv, path), ty)
             for name, ty, path in acols:
                 row["a:" + name] = _raw(_get(av, path), ty)
-            won = {}
+            won, sent, window = {}, {}, {}
+            mod_now = dict(active)
             while k < len(ev) and ev[k][0] == t:
-                _t, kind, what, who = ev[k]
+                _t, kind, what, who, value = ev[k]
                 if kind == TRACE_DELIVER:
                     won[what] = self.winner(self.sinks[what], who)
                 elif kind == TRACE_STATE:
                     state[what] = self.insts[what]["states"][who]
+                elif kind == TRACE_WINDOW:
+                    window[what] = who + 1      # this tick is in the window, and `who` more
+                elif kind == TRACE_SEND:
+                    sent[what] = value
+                elif kind == TRACE_TIMER:
+                    running[(what, who // 4)] = 1 if who % 4 == 0 else 0
+                elif kind == TRACE_MODULE:
+                    active[what] = who          # from the next tick on
                 k += 1
             for j, sink in enumerate(self.sinks):
                 row["d:" + sink["sink"]] = won.get(j, "")
             for i in machines:
                 row["state:" + i["instance"]] = state[i["id"]]
+            for j, name in enumerate(outputs):
+                row["o:" + name] = sent.get(j, "")
+            for nid, name in nodes:
+                row["w:" + name] = window.get(nid, 0)
+            for key, name in timers:
+                row["t:" + name] = running[key]
+            for j, name in enumerate(modules):
+                row["m:" + name] = mod_now[j]
             yield row
+
+    def timer_columns(self) -> list:
+        """((instance id, timer number), "Instance.timer") for every timer."""
+        out = []
+        for i in self.man["trace"]["instances"]:
+            for n, name in enumerate(i.get("timers", [])):
+                out.append(((i["id"], n), f"{i['instance']}.{name}"))
+        return out
+
+    def node_columns(self) -> list:
+        """(node id, "kind by controller -> sink") for every suppression/inhibition node."""
+        out = []
+        for s in self.sinks:
+            for n in s["nodes"]:
+                out.append((n["id"], f"{n['id']}:{n['kind']} {s['sink']} by {n['by']}"))
+        return sorted(out)
 
     def columns(self) -> list[str]:
         cols = ["tick"]
@@ -152,6 +197,10 @@ class TraceLog:
         cols += ["a:" + n for n, _t, _p in scalars(self.man["actuators"]["fields"])]
         cols += ["d:" + s["sink"] for s in self.sinks]
         cols += ["state:" + i["instance"] for i in self.man["trace"]["instances"] if i["states"]]
+        cols += ["o:" + n for n in self.man["trace"].get("outputs", [])]
+        cols += ["w:" + n for _id, n in self.node_columns()]
+        cols += ["t:" + n for _k, n in self.timer_columns()]
+        cols += ["m:" + n for n in self.man["trace"].get("modules", [])]
         return cols
 
     # -- writers ----------------------------------------------------------------------------
@@ -211,6 +260,26 @@ class TraceLog:
             vid = next(ids)
             hdr.write(f"$var wire 8 {vid} {_vname(i['instance'])} $end\n")
             sig.append(("state:" + i["instance"], vid, "state", 8))
+        hdr.write("$upscope $end\n$scope module sent $end\n")
+        for name in self.man["trace"].get("outputs", []):
+            vid = next(ids)
+            hdr.write(f"$var wire 32 {vid} {_vname(name)} $end\n")
+            sig.append(("o:" + name, vid, "sent", 32))
+        hdr.write("$upscope $end\n$scope module windows $end\n")
+        for _nid, name in self.node_columns():
+            vid = next(ids)
+            hdr.write(f"$var wire 32 {vid} {_vname(name)} $end\n")
+            sig.append(("w:" + name, vid, "int", 32))
+        hdr.write("$upscope $end\n$scope module timers $end\n")
+        for _k, name in self.timer_columns():
+            vid = next(ids)
+            hdr.write(f"$var wire 1 {vid} {_vname(name)} $end\n")
+            sig.append(("t:" + name, vid, "int", 1))
+        hdr.write("$upscope $end\n$scope module modules $end\n")
+        for name in self.man["trace"].get("modules", []):
+            vid = next(ids)
+            hdr.write(f"$var wire 1 {vid} {_vname(name)} $end\n")
+            sig.append(("m:" + name, vid, "int", 1))
         hdr.write("$upscope $end\n$upscope $end\n$enddefinitions $end\n")
         codes = {}
         for s in self.sinks:
@@ -233,7 +302,9 @@ class TraceLog:
                     if last.get(vid, None) == v:
                         continue
                     last[vid] = v
-                    if kind == "real":
+                    if kind == "sent" and v == "":
+                        out.append(f"bx {vid}")     # nothing sent this tick
+                    elif kind == "real":
                         out.append(f"r{v!r} {vid}")
                     elif bits == 1:
                         out.append(f"{int(v)}{vid}")

@@ -80,3 +80,45 @@ def test_replay_equals_the_run_bit_for_bit(tmp_path):
     rows[40]["s:force_beta[2]"] = "1000"
     rows[41]["s:whisker[0]"] = "1"
     assert T.replay_mismatches(plain, rows) != []
+
+
+TIMERS = """
+sensor go: bool;
+actuator level: i16;
+module M inactive {
+  behavior Pulse {
+    out v: i16;
+    timer t;
+    every 4 ticks { start t for 2 ticks; send v(7); }
+    on expire t { send v(-1); }
+  }
+}
+behavior Boss {
+  in go: bool;
+  out halt: bool;
+  on go(g) { if g { activate M; send halt(true); } }
+}
+wire go -> Boss.go;
+wire Pulse.v -> level;
+inhibit level by Boss.halt for 3 ticks;
+"""
+
+
+def test_windows_timers_modules_and_sends_per_tick(tmp_path):
+    (tmp_path / "timers.bl").write_text(TIMERS)
+    c = load(str(tmp_path / "timers.bl"), str(tmp_path / "b"), trace=True)
+    log = T.TraceLog(c.man)
+    log.attach(c.lib, ctypes.addressof(c._state))
+    for t in range(8):
+        c.tick(go=(t == 0))
+        log.tick(bytes(c.sensors), bytes(c.actuators))
+    # the module is requested in tick 0 and runs from tick 1
+    assert column(log, "m:M") == [0, 1, 1, 1, 1, 1, 1, 1]
+    # the inhibition window opened in tick 0 covers ticks 0..2
+    assert column(log, "w:0:inhibit level by Boss.halt") == [3, 2, 1, 0, 0, 0, 0, 0]
+    # Pulse's every-4 rule runs in its ticks 0 and 4 (ticks 1 and 5): t runs 2 ticks
+    assert column(log, "t:Pulse.t") == [0, 1, 0, 0, 0, 1, 0, 0]
+    assert column(log, "o:Pulse.v") == ["", 7, "", -1, "", 7, "", -1]
+    assert column(log, "o:Boss.halt") == [1, "", "", "", "", "", "", ""]
+    text = open(log.write_vcd(str(tmp_path / "t.vcd"))).read()
+    assert "$scope module windows $end" in text and "$scope module timers $end" in text
