@@ -410,25 +410,31 @@ class Emitter:
     def decl(self, t: Type, name: str) -> str:
         return f"{self.ctype(t)} {name};"
 
-    def inst_struct(self, b: ir.Behavior) -> dict:
+    def inst_fields(self, b: ir.Behavior) -> list[tuple[str, str, str]]:
+        """(C type, field, initial value) of one instance's state: its struct and its init."""
         f = []
         for x in b.inputs:
-            f += [f"{self.ctype(x.ty)} i_{x.name};", f"uint8_t f_{x.name};"]
+            f += [(self.ctype(x.ty), f"i_{x.name}", self.value(x.ty, x.init)),
+                  ("uint8_t", f"f_{x.name}", "0")]
         delayed = {port for (bn, _i, port) in self.p.delayed_outputs if bn == b.name}
         for x in b.outputs:
-            f += [f"{self.ctype(x.ty)} o_{x.name};", f"uint8_t s_{x.name};"]
+            f += [(self.ctype(x.ty), f"o_{x.name}", self.zero(x.ty)), ("uint8_t", f"s_{x.name}", "0")]
             if x.name in delayed:
-                f += [f"{self.ctype(x.ty)} d_{x.name};", f"uint8_t ds_{x.name};"]
+                f += [(self.ctype(x.ty), f"d_{x.name}", self.zero(x.ty)),
+                      ("uint8_t", f"ds_{x.name}", "0")]
         for v in b.vars:
-            f.append(f"{self.ctype(v.ty)} v_{v.name};")
+            f.append((self.ctype(v.ty), f"v_{v.name}", self.value(v.ty, v.init)))
         for t in b.timers:
-            f += [f"uint32_t t_{t};", f"uint8_t x_{t};"]
+            f += [("uint32_t", f"t_{t}", "0u"), ("uint8_t", f"x_{t}", "0")]
         if b.machine:
-            f += ["uint8_t m_state;", "uint8_t m_started;", "uint32_t m_time;"]
+            f += [("uint8_t", "m_state", "0"), ("uint8_t", "m_started", "0"),
+                  ("uint32_t", "m_time", "0u")]
         if any(r.kind == "every" for r in b.rules):
-            f.append("uint32_t ticks;")
-        if not f:
-            f.append("uint8_t unused_;")
+            f.append(("uint32_t", "ticks", "0u"))
+        return f
+
+    def inst_struct(self, b: ir.Behavior) -> dict:
+        f = [f"{ct} {name};" for ct, name, _v in self.inst_fields(b)] or ["uint8_t unused_;"]
         return {"c": f"{self.P}_b_{b.name}", "name": b.name, "line": b.span.line, "fields": f}
 
     def called_functions(self) -> set:
@@ -580,26 +586,9 @@ class Emitter:
         return out
 
     def inst_init(self, b: ir.Behavior) -> dict:
-        body = []
-        for x in b.inputs:
-            body += [f"    self->i_{x.name} = {self.value(x.ty, x.init)};", f"    self->f_{x.name} = 0;"]
-        delayed = {port for (bn, _i, port) in self.p.delayed_outputs if bn == b.name}
-        for x in b.outputs:
-            body += [f"    self->o_{x.name} = {self.zero(x.ty)};", f"    self->s_{x.name} = 0;"]
-            if x.name in delayed:
-                body += [f"    self->d_{x.name} = {self.zero(x.ty)};", f"    self->ds_{x.name} = 0;"]
-        for v in b.vars:
-            body.append(f"    self->v_{v.name} = {self.value(v.ty, v.init)};")
-        for t in b.timers:
-            body += [f"    self->t_{t} = 0u;", f"    self->x_{t} = 0;"]
-        if b.machine:
-            body += ["    self->m_state = 0;", "    self->m_started = 0;", "    self->m_time = 0u;"]
-        if any(r.kind == "every" for r in b.rules):
-            body.append("    self->ticks = 0u;")
-        if not body:
-            body.append("    (void)self;")
+        body = [f"    self->{name} = {v};" for _ct, name, v in self.inst_fields(b)]
         sig = f"static void {self.P}_b_{b.name}_init({self.P}_b_{b.name} *self)"
-        return {"sig": sig, "body": body}
+        return {"sig": sig, "body": body or ["    (void)self;"]}
 
     def slot(self, v: int) -> str:
         """An integer that may differ between the instances of a rolled loop."""

@@ -118,31 +118,9 @@ def test_trace_hook_reports_deliveries_and_states(tmp_path):
     assert c.outputs()["beta"] == 600
 
 
-TRACE_PROGRAM = """
-sensor go: bool;
-actuator level: i16;
-module M inactive {
-  behavior Pulse {
-    out v: i16;
-    timer t;
-    every 4 ticks { start t for 2 ticks; send v(7); }
-    on expire t { send v(-1); }
-  }
-}
-behavior Boss {
-  in go: bool;
-  out halt: bool;
-  on go(g) { if g { activate M; send halt(true); } }
-}
-wire go -> Boss.go;
-wire Pulse.v -> level;
-inhibit level by Boss.halt for 3 ticks;
-"""
-
-
 def test_trace_reports_windows_sends_timers_and_modules(tmp_path):
-    (tmp_path / "tr.bl").write_text(TRACE_PROGRAM)
-    c = load(str(tmp_path / "tr.bl"), str(tmp_path / "b"), trace=True)
+    c = load(str(ROOT / "tests" / "run" / "programs" / "trace_events.bl"), str(tmp_path / "b"),
+             trace=True)
     events = c.trace()
     for t in range(8):
         c.tick(go=(t == 0))

@@ -9,6 +9,8 @@ from sim_harness import trace as T
 
 from .conftest import PROGRAMS
 
+RUN_PROGRAMS = PROGRAMS.parent.parent / "run" / "programs"
+
 
 @pytest.fixture(scope="module")
 def net_log(tmp_path_factory):
@@ -82,31 +84,8 @@ def test_replay_equals_the_run_bit_for_bit(tmp_path):
     assert T.replay_mismatches(plain, rows) != []
 
 
-TIMERS = """
-sensor go: bool;
-actuator level: i16;
-module M inactive {
-  behavior Pulse {
-    out v: i16;
-    timer t;
-    every 4 ticks { start t for 2 ticks; send v(7); }
-    on expire t { send v(-1); }
-  }
-}
-behavior Boss {
-  in go: bool;
-  out halt: bool;
-  on go(g) { if g { activate M; send halt(true); } }
-}
-wire go -> Boss.go;
-wire Pulse.v -> level;
-inhibit level by Boss.halt for 3 ticks;
-"""
-
-
 def test_windows_timers_modules_and_sends_per_tick(tmp_path):
-    (tmp_path / "timers.bl").write_text(TIMERS)
-    c = load(str(tmp_path / "timers.bl"), str(tmp_path / "b"), trace=True)
+    c = load(str(RUN_PROGRAMS / "trace_events.bl"), str(tmp_path / "b"), trace=True)
     log = T.TraceLog(c.man)
     log.attach(c.lib, ctypes.addressof(c._state))
     for t in range(8):
