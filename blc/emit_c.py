@@ -770,15 +770,36 @@ class Emitter:
                     out.append(s)
         return out + list(p.act_sinks)
 
-    def schedule_runs(self) -> list[list]:
-        """The schedule cut into runs of consecutive instances of one replicated behavior."""
-        runs: list[list] = []
-        for inst in self.p.schedule:
-            if runs and inst.index is not None and runs[-1][-1].behavior == inst.behavior:
-                runs[-1].append(inst)
-            else:
-                runs.append([inst])
-        return runs
+    def schedule_segments(self) -> list[list[list]]:
+        """The schedule cut into segments of repeated blocks: a block is a few consecutive
+        instances of replicated behaviors (Leg[0]; or Gesture[0], Servo[0]), and a segment
+        repeats the same behaviors block after block (Leg[0], Leg[1], ...). A segment whose
+        blocks differ only in numbers becomes one loop."""
+        sched = self.p.schedule
+        n = len(sched)
+
+        def names(j, per):
+            blk = sched[j:j + per]
+            if len(blk) < per or any(x.index is None for x in blk):
+                return None
+            return [x.behavior for x in blk]
+
+        out, i = [], 0
+        while i < n:
+            best = (1, 1)
+            for per in (1, 2, 3, 4):
+                first = names(i, per)
+                if first is None or len(set(first)) < per:
+                    continue
+                m = 1
+                while names(i + m * per, per) == first:
+                    m += 1
+                if m >= 2 and per * m > best[0] * best[1]:
+                    best = (per, m)
+            per, m = best
+            out.append([sched[i + j * per:i + (j + 1) * per] for j in range(m)])
+            i += per * m
+        return out
 
     def instance_body(self, inst, ids) -> list[str]:
         """Deliver, run, filter outputs: one instance's step 2, at 8 spaces of indent."""
@@ -802,27 +823,38 @@ class Emitter:
                                   ids[id(sink)], "        ", start_got=f"self->s_{x.name}")
         return L
 
-    def instances_code(self, group, ids) -> list[str]:
-        """Step 2 for a run of instances: one loop over tables when their code differs only
-        in numbers (the usual case of `for i in ...` wiring), else one block each."""
-        b = self.behs[group[0].behavior]
-        cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
-        where = f"({self.src}:{b.span.line})"
-        if len(group) > 1:
+    def block_code(self, block, ids) -> list[str]:
+        """Step 2 for the instances of one block, each under its module's activation."""
+        L = []
+        for inst in block:
+            b = self.behs[inst.behavior]
+            cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
+            label = b.name + ("" if inst.index is None else
+                              f"[{self.label(f'[{inst.index}]')[1:-1]}]")
+            head = "{" if cond == "1" else f"if ({cond}) {{"
+            L.append(f"    {head} /* {label} ({self.src}:{b.span.line}) */")
+            L += self.instance_body(inst, ids)
+            L.append("    }")
+        return L
+
+    def instances_code(self, segment, ids) -> list[str]:
+        """Step 2 for a segment: one loop over tables when its blocks differ only in numbers
+        (the usual case of `for i in ...` wiring), else the blocks one after the other."""
+        if len(segment) > 1:
             bodies, slots = [], []
-            for inst in group:
+            for block in segment:
                 self.slots = []
-                bodies.append(self.instance_body(inst, ids))
+                bodies.append(self.block_code(block, ids))
                 slots.append(self.slots)
             self.slots = None
             if all(x == bodies[0] for x in bodies[1:]):
-                return self.rolled(b, group, bodies[0], slots, cond, where)
+                names = ", ".join(f"{x.behavior}[{segment[0][j].index}..{segment[-1][j].index}]"
+                                  for j, x in enumerate(segment[0]))
+                return self.rolled_loop(list(range(len(segment))), bodies[0], slots, None,
+                                        names, "        ", index=False)
         L = []
-        for inst in group:
-            label = b.name + ("" if inst.index is None else f"[{inst.index}]")
-            L.append(f"    if ({cond}) {{ /* {label} {where} */")
-            L += self.instance_body(inst, ids)
-            L.append("    }")
+        for block in segment:
+            L += self.block_code(block, ids)
         return L
 
     def actuator_code(self, run, ids) -> list[str]:
@@ -847,12 +879,10 @@ class Emitter:
             out += body(sink)
         return out
 
-    def rolled(self, b, group, body, slots, cond, where) -> list[str]:
-        indices = [inst.index for inst in group]
-        return self.rolled_loop(indices, body, slots, cond,
-                                f"{b.name}[{indices[0]}..{indices[-1]}] {where}", "    ")
-
-    def rolled_loop(self, indices, body, slots, cond, title, extra) -> list[str]:
+    def rolled_loop(self, indices, body, slots, cond, title, extra, index=True) -> list[str]:
+        """One loop for n copies of body that differ only in their slots: a slot that is the
+        same in every copy is a constant, one that counts 0..n-1 is k, others come from tables.
+        With index, the loop also defines `index` from indices (the copies' numbers)."""
         n = len(indices)
         tables: dict = {}
         decls = []
@@ -874,8 +904,10 @@ class Emitter:
             vals = [sl[j] for sl in slots]
             if all(v == vals[0] for v in vals):
                 subst[j] = str(vals[0])
-            elif vals == indices:
+            elif index and vals == indices:
                 subst[j] = "index"
+            elif vals == list(range(n)):
+                subst[j] = "k"
             else:
                 subst[j] = f"{table(vals)}[k]"
         import re
@@ -883,8 +915,9 @@ class Emitter:
         lines = [extra + fill.sub(lambda m: subst[int(m.group(1))], x) for x in body]
         L = [f"    {{ /* {title}: one loop, numbers from tables */"]
         L += decls
-        L += ["        unsigned k;", f"        for (k = 0u; k < {n}u; k++) {{",
-              f"            const uint8_t index = {index_expr};"]
+        L += ["        unsigned k;", f"        for (k = 0u; k < {n}u; k++) {{"]
+        if index:
+            L.append(f"            const uint8_t index = {index_expr};")
         if cond not in (None, "1"):
             L.append(f"            if (!{cond}) continue;")
         L += lines
@@ -911,16 +944,20 @@ class Emitter:
         # each run of the schedule is a function of its own: P_tick stays short, and the C
         # compiler's time grows with the program instead of with the square of P_tick's size
         self.step_fns = []
-        for k, group in enumerate(self.schedule_runs()):
-            b = self.behs[group[0].behavior]
-            idx = "" if group[0].index is None else (
-                f"[{group[0].index}]" if len(group) == 1 else
-                f"[{group[0].index}..{group[-1].index}]")
-            name = f"{P}_step{k}_{b.name}"
+        for k, seg in enumerate(self.schedule_segments()):
+            parts = []
+            for j, inst in enumerate(seg[0]):
+                if inst.index is None:
+                    parts.append(inst.behavior)
+                elif len(seg) == 1:
+                    parts.append(f"{inst.behavior}[{inst.index}]")
+                else:
+                    parts.append(f"{inst.behavior}[{inst.index}..{seg[-1][j].index}]")
+            name = f"{P}_step{k}_" + "_".join(x.behavior for x in seg[0])
             body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;"]
-            body += self.instances_code(group, ids)
+            body += self.instances_code(seg, ids)
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s)",
-                                  "title": f"step 2, {b.name}{idx}", "body": body})
+                                  "title": "step 2, " + ", ".join(parts), "body": body})
             L.append(f"    {name}(s);")
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
         runs: list[list] = []

@@ -229,41 +229,42 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
 {
     const legs_params *prm = &s->params;
     (void)prm;
-    { /* Leg[0..5] (tests/golden/c_legs.bl:18): one loop, numbers from tables */
+    { /* Leg[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
         static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
         static const uint8_t t2[6] = {1, 3, 5, 7, 9, 11};
         unsigned k;
         for (k = 0u; k < 6u; k++) {
-            const uint8_t index = (uint8_t)k;
-            legs_b_Leg *self = &s->b_Leg[index];
-            { /* Leg[.].load */
-                uint8_t got = 0;
-                int32_t who = -1;
-                int16_t val = self->i_load;
-                if (1) { /* force_beta[.] @0 */
-                    val = s->in.force_beta.v[index];
-                    got = 1;
-                    who = 0;
+            { /* Leg[.] (tests/golden/c_legs.bl:18) */
+                legs_b_Leg *self = &s->b_Leg[k];
+                { /* Leg[.].load */
+                    uint8_t got = 0;
+                    int32_t who = -1;
+                    int16_t val = self->i_load;
+                    if (1) { /* force_beta[.] @0 */
+                        val = s->in.force_beta.v[k];
+                        got = 1;
+                        who = 0;
+                    }
+                    self->f_load = got;
+                    if (got) self->i_load = val;
+                    BL_DELIVERED(t0[k], got, who, val);
                 }
-                self->f_load = got;
-                if (got) self->i_load = val;
-                BL_DELIVERED(t0[k], got, who, val);
-            }
-            { /* Leg[.].token */
-                uint8_t got = 0;
-                int32_t who = -1;
-                uint8_t val = self->i_token;
-                if (s->b_Leg[t1[k]].ds_pass) { /* Leg[.].pass @0 */
-                    val = s->b_Leg[t1[k]].d_pass;
-                    got = 1;
-                    who = 0;
+                { /* Leg[.].token */
+                    uint8_t got = 0;
+                    int32_t who = -1;
+                    uint8_t val = self->i_token;
+                    if (s->b_Leg[t1[k]].ds_pass) { /* Leg[.].pass @0 */
+                        val = s->b_Leg[t1[k]].d_pass;
+                        got = 1;
+                        who = 0;
+                    }
+                    self->f_token = got;
+                    if (got) self->i_token = val;
+                    BL_DELIVERED(t2[k], got, who, val);
                 }
-                self->f_token = got;
-                if (got) self->i_token = val;
-                BL_DELIVERED(t2[k], got, who, val);
+                legs_b_Leg_run(s, self, k);
             }
-            legs_b_Leg_run(s, self, index);
         }
     }
 }

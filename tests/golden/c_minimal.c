@@ -98,7 +98,7 @@ static BL_NOINLINE void minimal_step0_Blink(minimal_state *s)
 {
     const minimal_params *prm = &s->params;
     (void)prm;
-    if (1) { /* Blink (tests/golden/c_minimal.bl:7) */
+    { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
         { /* Blink.pressed */
             uint8_t got = 0;

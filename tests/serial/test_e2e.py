@@ -26,7 +26,9 @@ def test_no_faults_matches_in_process(host_exe, tmp_path, in_process):
     assert h.returncode == 0, h.stderr
     c = counters(h.stderr)
     assert c["ticks"] == TICKS
-    faults = {k: v for k, v in c.items() if k not in ("ticks", "frames") and v}
+    # `late` counts ticks the host itself started late (the machine was busy): timing, not a
+    # fault of the line; the exchange must still be exact, which the checks below assert
+    faults = {k: v for k, v in c.items() if k not in ("ticks", "frames", "late") and v}
     assert not faults, f"faults on a clean line: {faults}\n{h.stderr}"
     assert all(v == 0 for k, v in r.info["counters"].items() if k != "frames"), r.info
     rec = r.rec
