@@ -349,6 +349,7 @@ class Endpoint(Node):
     sub: Expr | None
     port: str | None
     port_span: Span | None
+    elem: Expr | None = None   # `B.out[k]`: one element of an array output
 
 
 @dataclass

@@ -672,9 +672,10 @@ class Emitter:
                 return "s->in_prev_ok", f"s->in_prev.{src.name}{sub}"
             return "1", f"s->in.{src.name}{sub}"
         ref = self.inst_ref(src.name, src.index)
+        el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
         if delayed:
-            return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}"
-        return f"{ref}.s_{src.port}", f"{ref}.o_{src.port}"
+            return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
+        return f"{ref}.s_{src.port}", f"{ref}.o_{src.port}{el}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
         sn = self.storage_name(t)

@@ -258,15 +258,16 @@ class Source:
     port: str | None     # out: port name
     ty: Type = None
     span: Span = None
+    elem: int | None = None  # out: one element of an array output
 
     def key(self):
-        return (self.kind, self.name, self.index, self.port)
+        return (self.kind, self.name, self.index, self.port, self.elem)
 
     def text(self) -> str:
         if self.kind == "sensor":
             return self.name + ("" if self.index is None else f"[{self.index}]")
         inst = self.name + ("" if self.index is None else f"[{self.index}]")
-        return f"{inst}.{self.port}"
+        return f"{inst}.{self.port}" + ("" if self.elem is None else f"[{self.elem}]")
 
 
 @dataclass(eq=False)

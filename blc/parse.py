@@ -253,11 +253,12 @@ class _Builder:
 
     # -- network ------------------------------------------------------------------------
     def endpoint(self, t: Tree) -> A.Endpoint:
-        name, sub, port = t.children
+        name, sub, port, elem = t.children
         return A.Endpoint(self.sp(t), str(name),
                           None if sub is None else self.expr(sub.children[0]),
                           None if port is None else str(port),
-                          None if port is None else self.sp(port))
+                          None if port is None else self.sp(port),
+                          None if elem is None else self.expr(elem.children[0]))
 
     def r_wire_decl(self, t, src, _arrow, *rest):
         *dsts, prio, delayed = rest

@@ -31,6 +31,7 @@ class End:
     port: str | None
     ty: object
     span: object
+    elem: int | None = None
 
 
 def check_network(d, behaviors, modules, rep) -> Net:
@@ -85,6 +86,9 @@ class _NetChecker:
         if ep.sub is not None:
             sub = code.const_int(ep.sub, self.scope(env), "index", 0)
         kind = d.kind_of(ep.name)
+        if ep.elem is not None and kind != "behavior":
+            code.err("BL0303", "only an output port's elements can be wired one by one",
+                     ep.elem.span)
         if kind in ("sensor", "actuator"):
             decl = (d.sensors if kind == "sensor" else d.actuators)[ep.name]
             t = d.resolve_type(decl.type)
@@ -116,10 +120,23 @@ class _NetChecker:
                          ep.span)
             for p in b.inputs:
                 if p.name == ep.port:
+                    if ep.elem is not None:
+                        code.err("BL0303", "an input port takes whole messages; wire an "
+                                 "output's element to an input of the element's type",
+                                 ep.elem.span)
                     return End("in", b.name, sub, p.name, p.ty, ep.span)
             for p in b.outputs:
                 if p.name == ep.port:
-                    return End("out", b.name, sub, p.name, p.ty, ep.span)
+                    if ep.elem is None:
+                        return End("out", b.name, sub, p.name, p.ty, ep.span)
+                    if not isinstance(p.ty, ArrayT):
+                        code.err("BL0303", f"output `{ep.name}.{p.name}` is not an array",
+                                 ep.elem.span)
+                    k = code.const_int(ep.elem, self.scope(env), "index", 0)
+                    if k >= p.ty.n:
+                        code.err("BL0209", f"index {k} is out of range for `{p.ty}`",
+                                 ep.elem.span)
+                    return End("out", b.name, sub, p.name, p.ty.elem, ep.span, k)
             code.err("BL0101", f"`{ep.name}` has no port `{ep.port}`", ep.port_span,
                      notes=["its ports: " + ", ".join(p.name for p in b.inputs + b.outputs)])
         if kind == "module":
@@ -140,7 +157,7 @@ class _NetChecker:
                           f"{desc}", e.span)
         if e.kind == "out":
             self.used_ports.add((e.name, e.port))
-        return ir.Source(e.kind, e.name, e.index, e.port, e.ty, e.span)
+        return ir.Source(e.kind, e.name, e.index, e.port, e.ty, e.span, e.elem)
 
     def sink(self, e: End, allow_out=False) -> ir.Sink:
         if e.kind == "sensor" or (e.kind == "out" and not allow_out):
