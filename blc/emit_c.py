@@ -226,18 +226,72 @@ class Emitter:
         raise TypeError((s, t))
 
     def x_FieldE(self, e: ir.FieldE, cx):
-        return f"{self.expr(e.a, cx)}.{e.name}"
+        path, guards = self.access_path(e, cx)
+        if path is None:  # a field of a computed value
+            return f"{self.expr(e.a, cx)}.{e.name}"
+        return self.guarded(path, guards, e.ty)
 
     def x_IndexE(self, e: ir.IndexE, cx):
+        path, guards = self.access_path(e, cx)
+        if path is not None:
+            return self.guarded(path, guards, e.ty)
+        # an element of a computed array (a call's result, a literal): take a copy first
         a = self.expr(e.a, cx)
-        n = e.a.ty.n
         if isinstance(e.i, ir.Lit):
             return f"{a}.v[{e.i.value}]"
+        g = self.index_guard(e.i, e.a.ty.n, cx)
         i = self.expr(e.i, cx)
-        u = "uint64_t" if e.i.ty.bits == 64 else "uint32_t"
-        if isinstance(e.i, ir.Ref) and e.i.kind == "index":
-            return f"{a}.v[index]"  # instance index is always in range of an array of count
-        return f"(({u}){i} < {n}u ? {a}.v[{i}] : {self.zero(e.ty)})"
+        return f"{a}.v[{i}]" if g is None else f"({g} ? {a}.v[{i}] : {self.zero(e.ty)})"
+
+    def guarded(self, path: str, guards: list, t: Type) -> str:
+        """An element read: the zero value of its type when an index on the way is out of
+        range (one combined test for the whole path)."""
+        if not guards:
+            return path
+        return f"({' && '.join(guards)} ? {path} : {self.zero(t)})"
+
+    def access_path(self, e, cx):
+        """(C lvalue, range guards) for a chain of fields and indices over a variable, port,
+        parameter or constant; (None, None) when the chain starts from a computed value."""
+        if isinstance(e, ir.Ref):
+            return self.expr(e, cx), []
+        if isinstance(e, ir.FieldE):
+            p, g = self.access_path(e.a, cx)
+            return (None, None) if p is None else (f"{p}.{e.name}", g)
+        if isinstance(e, ir.IndexE):
+            p, g = self.access_path(e.a, cx)
+            if p is None:
+                return None, None
+            guard = self.index_guard(e.i, e.a.ty.n, cx)
+            if isinstance(e.i, ir.Lit):
+                iv = str(e.i.value)
+            elif isinstance(e.i, ir.Ref) and e.i.kind == "index":
+                iv = "index"
+            else:
+                iv = self.expr(e.i, cx)
+            return f"{p}.v[{iv}]", g + ([guard] if guard else [])
+        return None, None
+
+    def index_guard(self, i: ir.Expr, n: int, cx) -> str | None:
+        """The test that run-time index i is within 0..n-1, in the index's own width where
+        that is exact (cheap on 8-bit targets); None when it always holds."""
+        if isinstance(i, ir.Lit):
+            return None  # checked at compile time
+        if isinstance(i, ir.Ref) and i.kind == "index":
+            b = cx.get("beh")
+            if (b is not None and b.count <= n) or n > 255:
+                return None
+            return f"index < {n}u"
+        t = i.ty
+        v = self.expr(i, cx)
+        if not t.signed:
+            if n > t.hi:
+                return None
+            return f"(unsigned){v} < {n}u" if t.bits <= 16 else f"{v} < {n}u"
+        if n <= 1 << (t.bits - 1):  # a negative index maps past n in its own unsigned width
+            u = f"uint{t.bits}_t"
+            return f"(unsigned)({u}){v} < {n}u" if t.bits <= 16 else f"({u}){v} < {n}u"
+        return f"(uint{max(t.bits, 32)}_t){v} < {n}u"
 
     def x_Call(self, e: ir.Call, cx):
         args = "".join(", " + self.expr(a, cx) for a in e.args)
@@ -322,29 +376,12 @@ class Emitter:
         raise TypeError(s)
 
     def assign(self, s: ir.Assign, ind, cx) -> list[str]:
-        # out-of-range element writes are ignored: guard every run-time index on the path
-        guards = []
-        t = s.target
-        while isinstance(t, (ir.FieldE, ir.IndexE)):
-            if isinstance(t, ir.IndexE) and not isinstance(t.i, ir.Lit) \
-                    and not (isinstance(t.i, ir.Ref) and t.i.kind == "index"):
-                u = "uint64_t" if t.i.ty.bits == 64 else "uint32_t"
-                guards.append(f"({u}){self.expr(t.i, cx)} < {t.a.ty.n}u")
-            t = t.a
-        lhs = self.lvalue(s.target, cx)
+        # out-of-range element writes are ignored: one test for every run-time index on the path
+        lhs, guards = self.access_path(s.target, cx)
         line = f"{lhs} = {self.expr(s.value, cx)};"
         if guards:
-            return [f"{ind}if ({' && '.join(reversed(guards))}) {line}"]
+            return [f"{ind}if ({' && '.join(guards)}) {line}"]
         return [ind + line]
-
-    def lvalue(self, e, cx) -> str:
-        if isinstance(e, ir.FieldE):
-            return f"{self.lvalue(e.a, cx)}.{e.name}"
-        if isinstance(e, ir.IndexE):
-            if isinstance(e.i, ir.Ref) and e.i.kind == "index":
-                return f"{self.lvalue(e.a, cx)}.v[index]"
-            return f"{self.lvalue(e.a, cx)}.v[{self.expr(e.i, cx)}]"
-        return self.expr(e, cx)
 
     # ---- the program -----------------------------------------------------------------
     def context(self, header_name: str) -> dict:
@@ -475,7 +512,7 @@ class Emitter:
                 continue
             inner = self.stmts(r.body, "        ", {"beh": b})
             if r.kind == "whenever":
-                head = f"if ({self.cond(r.cond, {})}) {{"
+                head = f"if ({self.cond(r.cond, {'beh': b})}) {{"
             elif r.kind == "on":
                 head = f"if (self->f_{r.port}) {{"
                 if r.bind:
@@ -485,7 +522,7 @@ class Emitter:
             elif r.kind == "expire":
                 head = f"if (self->x_{r.port}) {{"
             elif r.kind == "every":
-                head = f"if (self->ticks % bl_at_least1({self.expr(r.period, {})}) == 0u) {{"
+                head = f"if (self->ticks % bl_at_least1({self.expr(r.period, {'beh': b})}) == 0u) {{"
             else:
                 head = "{"
             body += ["    " + head] + inner + ["    }"]
@@ -565,11 +602,11 @@ class Emitter:
             first = True
             for t in st.transitions:
                 if t.kind == "when":
-                    cond = self.cond(t.cond, {})
+                    cond = self.cond(t.cond, {"beh": b})
                 elif t.kind == "on":
                     cond = f"self->f_{t.port}"
                 else:
-                    cond = f"self->m_time >= bl_at_least1({self.expr(t.after, {})})"
+                    cond = f"self->m_time >= bl_at_least1({self.expr(t.after, {'beh': b})})"
                 out.append(f"{ind}    {'if' if first else '} else if'} ({cond}) {{")
                 first = False
                 body = self.stmts(t.body, ind + "        ", {"beh": b})
