@@ -843,7 +843,7 @@ class Emitter:
         """Deliver, run, filter outputs: one instance's step 2, at 8 spaces of indent."""
         P, p = self.P, self.p
         b = self.behs[inst.behavior]
-        L = [f"        {P}_b_{b.name} *self = &{self.inst_ref(b.name, inst.index)};"]
+        L = []
         for x in b.inputs:
             sink = p.in_sinks[(b.name, inst.index, x.name)]
             if not sink.inbound and not sink.nodes:
@@ -869,9 +869,17 @@ class Emitter:
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
             label = b.name + ("" if inst.index is None else
                               f"[{self.label(f'[{inst.index}]')[1:-1]}]")
-            head = "{" if cond == "1" else f"if ({cond}) {{"
-            L.append(f"    {head} /* {label} ({self.src}:{b.span.line}) */")
-            L += self.instance_body(inst, ids)
+            L.append(f"    {{ /* {label} ({self.src}:{b.span.line}) */")
+            L.append(f"        {self.P}_b_{b.name} *self = &{self.inst_ref(b.name, inst.index)};")
+            # an instance's outputs carry nothing until it sends, this tick, whether it runs
+            L += [f"        self->s_{x.name} = 0;" for x in b.outputs]
+            body = self.instance_body(inst, ids)
+            if cond == "1":
+                L += body
+            else:
+                L.append(f"        if ({cond}) {{")
+                L += ["    " + x for x in body]
+                L.append("        }")
             L.append("    }")
         return L
 
@@ -970,14 +978,8 @@ class Emitter:
         if p.delayed_sensors:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);"]
         L += ["    s->in = *in;",
-             "    /* ... and no message has been sent yet this tick */"]
-        for b in p.behaviors:
-            for x in b.outputs:
-                if b.replicated:
-                    L.append(f"    {{ unsigned k; for (k = 0; k < {b.count}u; k++) "
-                             f"s->b_{b.name}[k].s_{x.name} = 0; }}")
-                else:
-                    L.append(f"    s->b_{b.name}.s_{x.name} = 0;")
+             "    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,"
+             "       running or not: no message has been sent on them yet this tick) */"]
         L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
         # each run of the schedule is a function of its own: P_tick stays short, and the C
         # compiler's time grows with the program instead of with the square of P_tick's size
@@ -1032,7 +1034,18 @@ class Emitter:
                 L += ["        " + x.replace("{iid}", iid) for x in lines]
                 L.append("    }")
         L.append("    /* 5. delayed wires see this tick's messages next tick */")
+        done = set()
         for (bn, i, port) in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2])):
+            b = self.behs[bn]
+            if b.replicated and all((bn, j, port) in p.delayed_outputs for j in range(b.count)):
+                if (bn, port) in done:
+                    continue
+                done.add((bn, port))
+                L += [f"    {{ unsigned k; for (k = 0u; k < {b.count}u; k++) {{ "
+                      f"{P}_b_{bn} *x = &s->b_{bn}[k];",
+                      f"        x->d_{port} = x->o_{port};", f"        x->ds_{port} = x->s_{port};",
+                      "    } }"]
+                continue
             ref = self.inst_ref(bn, i)
             L += [f"    {ref}.d_{port} = {ref}.o_{port};", f"    {ref}.ds_{port} = {ref}.s_{port};"]
         L.append("    /* 6. module activation requests take effect for the next tick */")

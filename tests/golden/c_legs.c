@@ -237,6 +237,8 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
         for (k = 0u; k < 6u; k++) {
             { /* Leg[.] (tests/golden/c_legs.bl:18) */
                 legs_b_Leg *self = &s->b_Leg[k];
+                self->s_beta = 0;
+                self->s_pass = 0;
                 { /* Leg[.].load */
                     uint8_t got = 0;
                     int32_t who = -1;
@@ -274,22 +276,25 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s)
 {
     const legs_params *prm = &s->params;
     (void)prm;
-    if (s->mod_active[0]) { /* Avg (tests/golden/c_legs.bl:37) */
+    { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
-        { /* Avg.fb */
-            uint8_t got = 0;
-            int32_t who = -1;
-            legs_arr_i16_6 val = self->i_fb;
-            if (1) { /* force_beta @0 */
-                val = s->in.force_beta;
-                got = 1;
-                who = 0;
+        self->s_corr = 0;
+        if (s->mod_active[0]) {
+            { /* Avg.fb */
+                uint8_t got = 0;
+                int32_t who = -1;
+                legs_arr_i16_6 val = self->i_fb;
+                if (1) { /* force_beta @0 */
+                    val = s->in.force_beta;
+                    got = 1;
+                    who = 0;
+                }
+                self->f_fb = got;
+                if (got) self->i_fb = val;
+                BL_DELIVERED(12, got, who, 0);
             }
-            self->f_fb = got;
-            if (got) self->i_fb = val;
-            BL_DELIVERED(12, got, who, 0);
+            legs_b_Avg_run(s, self, 0);
         }
-        legs_b_Avg_run(s, self, 0);
     }
 }
 
@@ -300,10 +305,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* ... and no message has been sent yet this tick */
-    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_beta = 0; }
-    { unsigned k; for (k = 0; k < 6u; k++) s->b_Leg[k].s_pass = 0; }
-    s->b_Avg.s_corr = 0;
+    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,       running or not: no message has been sent on them yet this tick) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     legs_step0_Leg(s);
     legs_step1_Avg(s);
@@ -344,18 +346,10 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         } }
     } }
     /* 5. delayed wires see this tick's messages next tick */
-    s->b_Leg[0].d_pass = s->b_Leg[0].o_pass;
-    s->b_Leg[0].ds_pass = s->b_Leg[0].s_pass;
-    s->b_Leg[1].d_pass = s->b_Leg[1].o_pass;
-    s->b_Leg[1].ds_pass = s->b_Leg[1].s_pass;
-    s->b_Leg[2].d_pass = s->b_Leg[2].o_pass;
-    s->b_Leg[2].ds_pass = s->b_Leg[2].s_pass;
-    s->b_Leg[3].d_pass = s->b_Leg[3].o_pass;
-    s->b_Leg[3].ds_pass = s->b_Leg[3].s_pass;
-    s->b_Leg[4].d_pass = s->b_Leg[4].o_pass;
-    s->b_Leg[4].ds_pass = s->b_Leg[4].s_pass;
-    s->b_Leg[5].d_pass = s->b_Leg[5].o_pass;
-    s->b_Leg[5].ds_pass = s->b_Leg[5].s_pass;
+    { unsigned k; for (k = 0u; k < 6u; k++) { legs_b_Leg *x = &s->b_Leg[k];
+        x->d_pass = x->o_pass;
+        x->ds_pass = x->s_pass;
+    } }
     /* 6. module activation requests take effect for the next tick */
     if (s->mod_off[0] && s->mod_active[0]) {
         s->mod_active[0] = 0;

@@ -100,6 +100,7 @@ static BL_NOINLINE void minimal_step0_Blink(minimal_state *s)
     (void)prm;
     { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
+        self->s_light = 0;
         { /* Blink.pressed */
             uint8_t got = 0;
             int32_t who = -1;
@@ -124,8 +125,7 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* ... and no message has been sent yet this tick */
-    s->b_Blink.s_light = 0;
+    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,       running or not: no message has been sent on them yet this tick) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     minimal_step0_Blink(s);
     /* 3. actuators: arbitration and nodes, holding the last value */
