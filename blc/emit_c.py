@@ -572,8 +572,6 @@ class Emitter:
 
     def out_id(self, b: ir.Behavior, port: str) -> str:
         base = self.out_ids()[(b.name, 0 if b.replicated else None, port)]
-        k = [x.name for x in b.outputs].index(port)
-        del k
         if b.replicated:
             return f"{base}u + index * {len(b.outputs)}u"
         return f"{base}u"

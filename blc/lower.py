@@ -6,7 +6,6 @@ from .types import ArrayT, EnumT, StructT
 
 
 def build_program(d, params, sensors, actuators, functions, behaviors, modules, net, source):
-    by_name = {b.name: b for b in behaviors}
     # every input port of every instance has a sink, wired or not, so the C is uniform
     for b in behaviors:
         for i in (range(b.count) if b.replicated else [None]):
@@ -29,7 +28,6 @@ def build_program(d, params, sensors, actuators, functions, behaviors, modules, 
         delayed_outputs=net.delayed_outputs, node_count=net.node_count,
         delayed_sensors=net.delayed_sensors)
     prog.types = _types_in_order(prog)
-    del by_name
     return prog
 
 

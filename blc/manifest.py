@@ -47,13 +47,11 @@ def json_value(t: Type, v):
 
 
 def _struct(fields: list[dict], types: list[Type]) -> dict:
-    from .types import U8
     if not fields:  # the C struct holds one placeholder byte
         return {"size": 1, "align": 1, "fields": []}
     offs, size, align = struct_offsets([(f["name"], t) for f, t in zip(fields, types)])
     for f, o in zip(fields, offs):
         f["offset"] = o
-    del U8
     return {"size": size, "align": align, "fields": fields}
 
 

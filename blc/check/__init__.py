@@ -352,8 +352,6 @@ def _modules(d: Declarations, behaviors) -> list:
         w = owner.get((ref.module, ref.name))
         if w is not None and w[0] == beh and not w[1]:
             ref.access = "cur"
-    for beh, mod, var, indexed, span in d.shared_writes:
-        pass
     _mark_own_elements(behaviors, owner)
     return out
 

@@ -556,11 +556,11 @@ class CodeChecker:
         return ir.If(c, then, other)
 
     def s_For(self, s: A.For, scope):
-        lo_e = self.expr(s.lo, scope, None if adaptable(s.lo) else None)
-        if adaptable(s.lo) and not adaptable(s.hi):
+        if adaptable(s.lo) and not adaptable(s.hi):  # `0..n`: the literal takes n's type
             hi_e = self.expr(s.hi, scope, None)
             lo_e = self.expr(s.lo, scope, hi_e.ty)
         else:
+            lo_e = self.expr(s.lo, scope, None)
             hi_e = self.expr(s.hi, scope, lo_e.ty)
         if not is_int(lo_e.ty) or lo_e.ty != hi_e.ty:
             self.err("BL0201", f"loop bounds must be integers of one type, found `{lo_e.ty}` "
@@ -573,7 +573,6 @@ class CodeChecker:
                      "time is bounded)", s.lo.span.to(s.hi.span))
         scope.push()
         scope.bind(s.var, ("local", lo_e.ty, s.span))
-        scope.frames[-1]["__loopvar__"] = s.var
         body = self.block(s.body, scope)
         scope.pop()
         return ir.For(s.var, lo_e.ty, lo, hi, body)
