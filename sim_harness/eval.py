@@ -66,6 +66,62 @@ def episode(job: dict) -> dict:
     return out
 
 
+def placed(job: dict) -> dict:
+    """Section 6.1's standing test: one leg placed over an obstacle, the robot compensates and
+    keeps ground contact with all six legs. The robot stands (no command); a block of height h is
+    slid under one foot and the robot is set down on it with that foot, the other five in the air h
+    above the floor (as if put down by hand). Success when, over the last HOLD_S seconds, the foot
+    stays on top of the block and all six feet keep contact (each foot within CONTACT_GAP of its surface)
+    on at least 90% of ticks, without a fall."""
+    from . import metrics
+    from .loop import Episode, Scenario
+    c = _controller()
+    leg, h = job["leg"], job["tp"]["h"]
+    # the block starts out of the way (far ahead) and is moved under the foot once the robot stands
+    sc = Scenario("obstacle", dict(h=h, leg=leg, ahead=0.40, size=BLOCK), job["seed"], NOISE, commands=(0, 0, 0))
+    ep = Episode(c, sc)
+    for k, v in job.get("params", {}).items():
+        c.params()[k] = v
+    m, d = ep.m, ep.d
+    # the block is moved at run time: collide it by its current pose (no precomputed static tree)
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{leg}")
+    block = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle")
+    root = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")]
+    mujoco.mj_forward(m, d)
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(6)]
+    rest = float(np.mean(d.site_xpos[sites, 2]))    # a standing foot's centre height: its radius
+    surface = np.zeros(6)
+    surface[leg] = h
+    fx, fy = d.site_xpos[site][0], d.site_xpos[site][1]
+    m.geom_pos[block] = (fx, fy, h / 2)
+    d.qpos[root + 2] += h + 0.002         # the robot lifted by h and set down with that foot on the block
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(m, d)
+    n, hold = int(round(job["T"] * 100)), int(HOLD_S * 100)
+    ok_ticks = 0
+    for k in range(n):
+        r = ep.sensors.read_vec(d)
+        a, b = c.tick_vec(*r)
+        ep.servo(a, b)
+        mujoco.mj_step(m, d, nstep=ep.nstep)
+        if k >= n - hold:
+            # contact by geometry: each foot within CONTACT_GAP of its surface (the floor, or the
+            # block's top for the placed leg); the touch sensors of standing feet flicker
+            gap = d.site_xpos[sites, 2] - rest - surface
+            if (gap <= CONTACT_GAP).all() and (gap >= -CONTACT_GAP).all():
+                ok_ticks += 1
+    fallen = bool(metrics.up_z(ep.sensors.truth(d)["quat"][None, :])[0] < math.cos(math.radians(45)))
+    return {"id": job["id"], "seed": job["seed"], "x": job.get("x"), "ok": ok_ticks >= 0.9 * hold and not fallen,
+            "contact_fraction": ok_ticks / hold, "fallen": fallen,
+            "final_x": float(ep.sensors.truth(d)["pos"][0])}
+
+
+BLOCK = 0.06        # the block's side, m
+CONTACT_GAP = 0.004  # m
+HOLD_S = 2.0        # the last seconds of the run, over which all six feet must keep contact
+
+
 def traced(job: dict) -> dict:
     """A run through Episode.run, for the harness's metrics (speed, legs in swing, falls)."""
     from . import metrics
@@ -89,6 +145,8 @@ def traced(job: dict) -> dict:
 
 
 def run_job(job):
+    if job["kind"] == "placed":
+        return placed(job)
     return traced(job) if job["kind"] == "traced" else episode(job)
 
 
@@ -97,8 +155,8 @@ def jobs() -> list:
     for s in SEEDS:
         for leg in range(6):
             for h in (0.02, 0.04, 0.06, 0.08, 0.10):
-                J.append(dict(id="single_leg_obstacle", kind="on_obstacle", terrain="obstacle", seed=s, leg=leg,
-                              x=(leg, h), tp=dict(h=h, leg=leg, ahead=0.02), cmd=(50, 0, 0), T=8.0))
+                J.append(dict(id="single_leg_obstacle", kind="placed", seed=s, leg=leg, x=(leg, h),
+                              tp=dict(h=h, leg=leg), T=6.0))
         for leg in range(6):
             for dd in (0.02, 0.04, 0.06, 0.08, 0.10):
                 J.append(dict(id="hole", kind="hole", terrain="hole", seed=s, leg=leg, x=(leg, dd),
@@ -149,7 +207,8 @@ def summarise(res: list) -> list:
         return float(np.mean(best))
 
     row("single_leg_obstacle", "cm", 8, per_seed(by["single_leg_obstacle"], lambda v: max_ok(v, range(6))),
-        "per leg, highest block its foot stands on with all six feet in contact; mean over legs")
+        "standing; per leg, highest block the leg is placed on with all six feet then keeping contact "
+        "(90% of the last 2 s); mean over legs")
     row("hole_front_rear", "cm", 8, per_seed(by["hole"], lambda v: max_ok(v, (0, 2, 3, 5))),
         "deepest 12 cm-wide hole whose floor the leg reaches; mean over legs 0 2 3 5")
     row("hole_middle", "cm", 3, per_seed(by["hole"], lambda v: max_ok(v, (1, 4))), "legs 1 4")
