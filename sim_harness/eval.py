@@ -94,7 +94,10 @@ def placed(job: dict) -> dict:
     surface = np.zeros(6)
     surface[leg] = h
     fx, fy = d.site_xpos[site][0], d.site_xpos[site][1]
-    m.geom_pos[block] = (fx, fy, h / 2)
+    # a leg's lift swings its foot outwards (beta turns about the body's long axis) and the body
+    # shifts as the others extend: the block reaches from BLOCK_IN inside the foot to well outside it
+    out = 1.0 if fy > 0 else -1.0
+    m.geom_pos[block] = (fx, fy + out * (BLOCK / 2 - BLOCK_IN), h / 2)
     d.qpos[root + 2] += h + 0.002         # the robot lifted by h and set down with that foot on the block
     d.qvel[:] = 0.0
     mujoco.mj_forward(m, d)
@@ -117,7 +120,8 @@ def placed(job: dict) -> dict:
             "final_x": float(ep.sensors.truth(d)["pos"][0])}
 
 
-BLOCK = 0.06        # the block's side, m
+BLOCK = 0.12        # the block's side, m
+BLOCK_IN = 0.03     # how far it reaches inside the foot, m
 CONTACT_GAP = 0.004  # m
 HOLD_S = 2.0        # the last seconds of the run, over which all six feet must keep contact
 
