@@ -145,6 +145,14 @@ class _Printer:
             return
         if self.cur:
             self.newline()
+        column = t.start - self.text.rfind("\n", 0, t.start) - 1
+        last = self.lines[-1] if self.lines else None
+        if last is not None and last[2] is not None and not self.blank and \
+                t.kind == "COMMENT" and column > (self.depth + 1) * INDENT_WIDTH:
+            # a comment lined up under the trailing comment above it goes on with that one
+            self.lines.append([last[0], "", t.text, False, "cont"])
+            self.prev = None
+            return
         self.cur_indent = self.depth + (1 if self.cont else 0)
         self.lines.append([self.cur_indent, t.text, None, self.blank])
         self.blank = False
@@ -241,10 +249,16 @@ class _Printer:
             for x in range(k, j + 1):
                 col[x] = width
             k = j + 1
-        for x, (ind, code, trail, blank) in enumerate(lines):
+        last_col = 0
+        for x, (ind, code, trail, blank, *cont) in enumerate(lines):
             if blank and out:
                 out.append("")
             pre = INDENT * ind
+            if cont:
+                out.append(pre + " " * last_col + trail)
+                continue
+            if trail is not None and code:
+                last_col = col[x]
             if trail is None:
                 out.append(pre + code)
             elif not code:

@@ -93,10 +93,20 @@ def test_cli_in_place_check_and_stdin(tmp_path, capsys, monkeypatch):
     assert capsys.readouterr().out == "sensor s: i16;\n"
 
 
-@pytest.mark.skip(reason="enabled at integration")
 def test_repository_is_formatted():
     # the programs people read and copy; tests/ is left alone (goldens hold line:col)
     files = sorted(p for d in ("controllers", "stdlib_bl") for p in pathlib.Path(ROOT, d).glob("*.bl"))
     bad = [str(p.relative_to(ROOT)) for p in files
            if fmt.format_text(p.read_text(), str(p)) != p.read_text()]
     assert not bad, "run `blc fmt " + " ".join(bad) + "`"
+
+
+def test_a_comment_lined_up_under_a_trailing_comment_stays_with_it():
+    src = ("param a: i16 = 1;        // the first line of a note\n"
+           "                         // and its second line\n"
+           "param bb: i16 = 2;\n")
+    out = fmt.format_text(src)
+    assert out == ("param a: i16 = 1;  // the first line of a note\n"
+                   "                   // and its second line\n"
+                   "param bb: i16 = 2;\n")
+    assert fmt.format_text(out) == out
