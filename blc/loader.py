@@ -40,18 +40,21 @@ def _display(path: str) -> str:
     return rel if not rel.startswith("..") else path
 
 
-def load_program(path: str, include: list[str], rep: Reporter) -> list[A.Unit] | None:
-    """Parse the root file and everything it imports; imported files come first, each once."""
+def load_program(path: str, include: list[str], rep: Reporter, root_text: str | None = None,
+                 partial: bool = False) -> list[A.Unit] | None:
+    """Parse the root file and everything it imports; imported files come first, each once.
+    root_text stands for the root file's contents (an editor's unsaved text); with partial,
+    the files that did parse are returned even when others had errors."""
     units: list[A.Unit] = []
     done: set[str] = set()
     busy: set[str] = set()
 
-    def visit(p: str, span: Span | None):
+    def visit(p: str, span: Span | None, text: str | None = None):
         key = os.path.realpath(p)
         if key in done or key in busy:
             return
         busy.add(key)
-        src = read_source(p, rep, span)
+        src = SourceFile(p, text, p) if text is not None else read_source(p, rep, span)
         if src is None:
             return
         unit = parse_file(src, rep)
@@ -71,8 +74,8 @@ def load_program(path: str, include: list[str], rep: Reporter) -> list[A.Unit] |
         done.add(key)
         units.append(unit)
 
-    visit(path, None)
-    if rep.has_errors:
+    visit(path, None, root_text)
+    if rep.has_errors and not partial:
         return None
     return units
 

@@ -8,40 +8,15 @@ from urllib.parse import unquote, urlparse
 
 from . import ast as A
 from .diagnostics import CompileError, Reporter
-from .loader import read_source, resolve_import
-from .parse import parse_file
-from .source import SourceFile
+from .loader import load_program
 
 
 # --- analysis, independent of the protocol ---------------------------------------------------
 
 def load_with_overlay(path: str, text: str, rep: Reporter):
-    """Parse the edited file from `text` and its imports from disk (loader.load_program's
-    order); returns the units, or None after a syntax error in the edited file."""
-    units, done = [], set()
-
-    def visit(p: str, src: SourceFile | None, span):
-        key = os.path.realpath(p)
-        if key in done:
-            return
-        done.add(key)
-        src = src or read_source(p, rep, span)
-        if src is None:
-            return
-        unit = parse_file(src, rep)
-        if unit is None:
-            return
-        for it in unit.items:
-            if isinstance(it, A.Import):
-                found = resolve_import(it.path, os.path.dirname(p), [])
-                if found is None:
-                    rep.error("BL0006", f"cannot find import `{it.path}`", it.span)
-                    continue
-                visit(found, None, it.span)
-        units.append(unit)
-
-    visit(path, SourceFile(path, text, path), None)
-    return units
+    """Parse the edited file from `text` and its imports from disk; returns the units that
+    parsed (the edited file's last, as in a compilation)."""
+    return load_program(path, [], rep, root_text=text, partial=True)
 
 
 def diagnostics(path: str, text: str) -> list:
