@@ -516,9 +516,7 @@ class Emitter:
             elif r.kind == "on":
                 head = f"if (self->f_{r.port}) {{"
                 if r.bind:
-                    pt = next(x.ty for x in b.inputs if x.name == r.port)
-                    inner = [f"        const {self.ctype(pt)} l_{r.bind} = self->i_{r.port};",
-                             f"        (void)l_{r.bind};"] + inner
+                    inner = self.bind_lines(b, r.port, r.bind, "        ") + inner
             elif r.kind == "expire":
                 head = f"if (self->x_{r.port}) {{"
             elif r.kind == "every":
@@ -529,6 +527,11 @@ class Emitter:
         enter = self.enter_fn(b) if b.machine else None
         sig = f"static void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, uint8_t index)"
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
+
+    def bind_lines(self, b: ir.Behavior, port: str, name: str, ind: str) -> list[str]:
+        """`on port(name)`: the message, as a local of the rule or transition."""
+        t = next(x.ty for x in b.inputs if x.name == port)
+        return [f"{ind}const {self.ctype(t)} l_{name} = self->i_{port};", f"{ind}(void)l_{name};"]
 
     def rule_title(self, r: ir.Rule) -> str:
         if r.kind == "on":
@@ -609,9 +612,7 @@ class Emitter:
                 first = False
                 body = self.stmts(t.body, ind + "        ", {"beh": b})
                 if t.kind == "on" and t.bind:
-                    pt = next(x.ty for x in b.inputs if x.name == t.port)
-                    body = [f"{ind}        const {self.ctype(pt)} l_{t.bind} = self->i_{t.port};",
-                            f"{ind}        (void)l_{t.bind};"] + body
+                    body = self.bind_lines(b, t.port, t.bind, ind + "        ") + body
                 out += body
                 out.append(f"{ind}        {enter}{t.target}); /* -> {t.target_name} */")
             if not first:
@@ -976,8 +977,8 @@ class Emitter:
         if p.delayed_sensors:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);"]
         L += ["    s->in = *in;",
-             "    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,"
-             "       running or not: no message has been sent on them yet this tick) */"]
+             "    /* (no message has been sent yet: each instance clears its outputs' flags",
+             "       as its turn in step 2 comes, running or not) */"]
         L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
         # each run of the schedule is a function of its own: P_tick stays short, and the C
         # compiler's time grows with the program instead of with the square of P_tick's size

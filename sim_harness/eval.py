@@ -25,16 +25,24 @@ def _controller():
     return _CTRL.clone()
 
 
-def episode(job: dict) -> dict:
-    """One run: a scenario, parameters, a duration; ground truth per tick, summed up."""
-    from . import metrics
+def _episode(job: dict, sc=None):
+    """A fresh controller and an Episode of the job's scenario, with the job's parameters set
+    (after the Episode: P_init puts every parameter back to its default)."""
     from .loop import Episode, Scenario
     c = _controller()
-    sc = Scenario(job["terrain"], job.get("tp", {}), job["seed"], NOISE,
-                  commands=tuple(job.get("cmd", (100, 0, 0))))
+    if sc is None:
+        sc = Scenario(job["terrain"], job.get("tp", {}), job["seed"], NOISE,
+                      commands=tuple(job.get("cmd", (100, 0, 0))))
     ep = Episode(c, sc)
     for k, v in job.get("params", {}).items():
         c.params()[k] = v
+    return c, ep
+
+
+def episode(job: dict) -> dict:
+    """One run: a scenario, parameters, a duration; ground truth per tick, summed up."""
+    from . import metrics
+    c, ep = _episode(job)
     m, d = ep.m, ep.d
     feet_site = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(6)]
     leg = job.get("leg")
@@ -75,13 +83,10 @@ def placed(job: dict) -> dict:
     on at least 90% of ticks, without a fall."""
     from . import metrics
     from .loop import Episode, Scenario
-    c = _controller()
     leg, h = job["leg"], job["tp"]["h"]
     # the block starts out of the way (far ahead) and is moved under the foot once the robot stands
     sc = Scenario("obstacle", dict(h=h, leg=leg, ahead=0.40, size=BLOCK), job["seed"], NOISE, commands=(0, 0, 0))
-    ep = Episode(c, sc)
-    for k, v in job.get("params", {}).items():
-        c.params()[k] = v
+    c, ep = _episode(job, sc)
     m, d = ep.m, ep.d
     # the block is moved at run time: collide it by its current pose (no precomputed static tree)
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
@@ -129,13 +134,7 @@ HOLD_S = 2.0        # the last seconds of the run, over which all six feet must 
 def traced(job: dict) -> dict:
     """A run through Episode.run, for the harness's metrics (speed, legs in swing, falls)."""
     from . import metrics
-    from .loop import Episode, Scenario
-    c = _controller()
-    sc = Scenario(job["terrain"], job.get("tp", {}), job["seed"], NOISE,
-                  commands=tuple(job.get("cmd", (100, 0, 0))))
-    ep = Episode(c, sc)
-    for k, v in job.get("params", {}).items():
-        c.params()[k] = v
+    c, ep = _episode(job)
     tr = ep.run(job["T"])
     mt = metrics.compute(tr)
     if job.get("gait_png"):

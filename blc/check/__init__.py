@@ -237,14 +237,19 @@ def _port(d, info, name, span, kind="in"):
     return m[1]
 
 
+def _condition(code, e: A.Node, scope) -> ir.Expr:
+    c = code.expr(e, scope, BOOL)
+    if c.ty != BOOL:
+        code.mismatch(BOOL, c.ty, e.span, "condition")
+    return c
+
+
 def _rule(d: Declarations, info, r: A.Rule) -> ir.Rule:
     code = d.code
     scope = Scope("rule", beh=info)
     out = ir.Rule(r.kind, r.span)
     if r.kind == "whenever":
-        out.cond = code.expr(r.cond, scope, BOOL)
-        if out.cond.ty != BOOL:
-            code.mismatch(BOOL, out.cond.ty, r.cond.span, "condition")
+        out.cond = _condition(code, r.cond, scope)
     elif r.kind == "on":
         t = _port(d, info, r.port, r.span)
         out.port, out.bind = r.port, r.bind
@@ -282,9 +287,7 @@ def _machine(d: Declarations, info, m: A.Machine) -> ir.Machine:
                 x = ir.Transition(t.kind, index[t.target], t.target, t.span)
                 sc = Scope("rule", beh=info)
                 if t.kind == "when":
-                    x.cond = code.expr(t.cond, sc, BOOL)
-                    if x.cond.ty != BOOL:
-                        code.mismatch(BOOL, x.cond.ty, t.cond.span, "condition")
+                    x.cond = _condition(code, t.cond, sc)
                 elif t.kind == "on":
                     pt = _port(d, info, t.port, t.span)
                     x.port, x.bind = t.port, t.bind

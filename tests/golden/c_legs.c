@@ -305,7 +305,8 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,       running or not: no message has been sent on them yet this tick) */
+    /* (no message has been sent yet: each instance clears its outputs' flags
+       as its turn in step 2 comes, running or not) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     legs_step0_Leg(s);
     legs_step1_Avg(s);

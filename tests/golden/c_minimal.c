@@ -125,7 +125,8 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
     (void)prm;
     /* 1. latch the sensors */
     s->in = *in;
-    /* (each instance clears its outputs' sent flags as its turn in step 2 comes,       running or not: no message has been sent on them yet this tick) */
+    /* (no message has been sent yet: each instance clears its outputs' flags
+       as its turn in step 2 comes, running or not) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
     minimal_step0_Blink(s);
     /* 3. actuators: arbitration and nodes, holding the last value */
