@@ -271,7 +271,7 @@ class ProgramDecl(Node):
 
 @dataclass
 class Import(Node):
-    path: str
+    path: str | None  # None when the string had a bad escape (BL0004)
 
 
 @dataclass

@@ -62,6 +62,8 @@ def load_program(path: str, include: list[str], rep: Reporter, root_text: str | 
             return
         for it in unit.items:
             if isinstance(it, A.Import):
+                if it.path is None:  # its string had a bad escape, already reported
+                    continue
                 found = resolve_import(it.path, os.path.dirname(p), include)
                 if found is None:
                     dirs = [os.path.dirname(p) or "."] + list(include) + [str(STDLIB)]

@@ -179,9 +179,11 @@ class _Builder:
     def r_import_decl(self, t, s):
         return A.Import(self.sp(t), self.string(s))
 
-    def string(self, tok: Token) -> str:
+    def string(self, tok: Token) -> str | None:
+        """The string's value, or None after reporting a bad escape (an import of a name that
+        was never written would only add a second, misleading error)."""
         raw = str(tok)[1:-1]
-        out, i = [], 0
+        out, i, bad = [], 0, False
         while i < len(raw):
             c = raw[i]
             if c == "\\":
@@ -192,6 +194,7 @@ class _Builder:
                     self.rep.error("BL0004", f"unknown escape `\\{shown}` in string",
                                    Span(self.src, pos, pos + 2),
                                    notes=["the escapes are \\\\, \\\", \\n and \\t"])
+                    bad = True
                     i += 2
                     continue
                 out.append(_ESCAPES[nxt])
@@ -199,7 +202,7 @@ class _Builder:
             else:
                 out.append(c)
                 i += 1
-        return "".join(out)
+        return None if bad else "".join(out)
 
     def r_type_alias(self, t, name, ty):
         return A.TypeAlias(self.sp(t), str(name), self.type(ty))
