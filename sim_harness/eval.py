@@ -153,9 +153,9 @@ def run_job(job):
     return traced(job) if job["kind"] == "traced" else episode(job)
 
 
-def jobs() -> list:
+def jobs(seeds=SEEDS) -> list:
     J = []
-    for s in SEEDS:
+    for s in seeds:
         for leg in range(6):
             for h in (0.02, 0.04, 0.06, 0.08, 0.10):
                 J.append(dict(id="single_leg_obstacle", kind="placed", seed=s, leg=leg, x=(leg, h),
@@ -171,7 +171,7 @@ def jobs() -> list:
                       cmd=(-100, 0, 0), T=10.0))
         J.append(dict(id="turn_in_place", kind="traced", terrain="flat", seed=s, cmd=(0, 100, 0), T=10.0))
         J.append(dict(id="flat", kind="traced", terrain="flat", seed=s, T=20.0,
-                      gait_png="out/eval_gait_flat.png" if s == SEEDS[0] else None))
+                      gait_png="out/eval_gait_flat.png" if s == seeds[0] else None))
         J.append(dict(id="field_1_5", kind="traced", terrain="field", tp=dict(h=0.015), seed=s, T=20.0))
         J.append(dict(id="field_5", kind="traced", terrain="field", tp=dict(h=0.05), seed=s, T=20.0))
         for h in (0.02, 0.04, 0.06, 0.08):
@@ -184,14 +184,20 @@ def jobs() -> list:
     return J
 
 
+JOB_IDS = ("single_leg_obstacle", "hole", "mg_tripod", "mg_slow", "mg_backward", "turn_in_place", "flat",
+           "field_1_5", "field_5", "step_up", "step_down", "wall", "cliff")
+
+
 def summarise(res: list) -> list:
-    by = {}
+    by = {k: [] for k in JOB_IDS}
     for r in res:
         by.setdefault(r["id"], []).append(r)
     rows = []
 
     def row(exp, metric, paper, vals, note=""):
         v = [float(x) for x in vals]
+        if not v:                       # a job left out (--only)
+            return
         rows.append(dict(experiment=exp, metric=metric, paper=paper, value=round(float(np.mean(v)), 3),
                          sd=round(float(np.std(v)), 3), n=len(v), note=note))
 
@@ -221,7 +227,7 @@ def summarise(res: list) -> list:
     row("turn_in_place_360", "s", 20, [360.0 / max(abs(r["turn_rate_deg_s"]), 1e-3) for r in by["turn_in_place"]])
     row("flat_speed", "cm/s", 3, [r["forward_speed_cm_s"] for r in by["flat"]])
     row("flat_stepping_legs", "legs", 2.2, [r["mean_legs_in_swing"] for r in by["flat"]],
-        "ground truth: feet without contact force, stance flicker included")
+        "ground truth: feet more than 2 mm above the terrain under them (metrics.in_swing)")
     row("obstacles_1_5cm_speed", "cm/s", 2.5, [r["forward_speed_cm_s"] for r in by["field_1_5"]])
     row("obstacles_5cm_speed", "cm/s", 1.75, [r["forward_speed_cm_s"] for r in by["field_5"]])
     row("obstacles_5cm_stepping_legs", "legs", 1.8, [r["mean_legs_in_swing"] for r in by["field_5"]])
@@ -255,19 +261,41 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sim_harness.eval", description=__doc__)
     ap.add_argument("--out", default="out/eval.json")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--seeds", type=int, default=len(SEEDS), help="run seeds 0..N-1 (default %(default)s)")
+    ap.add_argument("--only", action="append", default=[], metavar="JOB",
+                    help="run only this job id (repeatable): " + ", ".join(JOB_IDS))
+    ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                    help="set a parameter of the program in every run (repeatable), for experiments")
     a = ap.parse_args(argv)
+    bad = [j for j in a.only if j not in JOB_IDS]
+    if bad:
+        ap.error(f"unknown job {', '.join(bad)}; choose from {', '.join(JOB_IDS)}")
+    extra = {}
+    for kv in a.param:
+        k, _, v = kv.partition("=")
+        try:
+            extra[k.strip()] = int(v)
+        except ValueError:
+            ap.error(f"--param {kv}: expected NAME=INTEGER")
     os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
     _controller()                       # compile once, before the workers fork
-    J = jobs()
-    print(f"eval: {len(J)} runs of {PROGRAM}, seeds {SEEDS}, noise {NOISE:g}, {a.workers} workers",
+    seeds = tuple(range(a.seeds))
+    J = [j for j in jobs(seeds) if not a.only or j["id"] in a.only]
+    for j in J:
+        j["params"] = {**extra, **j.get("params", {})}
+    print(f"eval: {len(J)} runs of {PROGRAM}, seeds {seeds}, noise {NOISE:g}, {a.workers} workers",
           file=sys.stderr)
     with mp.get_context("fork").Pool(a.workers) as pool:
         res = pool.map(run_job, J, chunksize=1)
     rows = summarise(res)
     with open(a.out, "w") as f:
         json.dump(rows, f, indent=1)
+    runs = os.path.splitext(a.out)[0] + "_runs.json"
+    with open(runs, "w") as f:           # every run's own figures, to see which seed did what
+        json.dump([{k: v for k, v in r.items() if not isinstance(v, np.ndarray)} for r in res], f, indent=0,
+                  default=str)
     print(table(rows))
-    print(f"wrote {a.out}, out/eval_gait_flat.png")
+    print(f"wrote {a.out}, {runs}, out/eval_gait_flat.png")
     return 0
 
 

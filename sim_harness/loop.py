@@ -47,6 +47,21 @@ class Trace:
     wall_s: float = 0.0
     frames: list = field(default_factory=list)
     ctrl: np.ndarray | None = None     # MjData.ctrl each tick, to replay the physics alone
+    foot_gap: np.ndarray | None = None  # m, each foot's height above the terrain under it, ticks x 6
+
+
+def foot_gaps(m, d, feet_xyz: np.ndarray, touching: np.ndarray, radius: float) -> np.ndarray:
+    """Each foot's clearance (m) over the terrain straight below its centre, ticks x 6: 0 where its
+    touch sensor reads contact, a ray cast down onto the terrain's geoms (group 0: the robot's are
+    group 1) otherwise. The terrain is static, so the rays can be cast after the run."""
+    gap = np.zeros(touching.shape)
+    group = np.array([1, 0, 0, 0, 0, 0], np.uint8)
+    down = np.array([0.0, 0.0, -1.0])
+    gid = np.zeros(1, np.int32)
+    for k, i in zip(*np.nonzero(~touching)):
+        r = mujoco.mj_ray(m, d, feet_xyz[k, i], down, group, 1, -1, gid)
+        gap[k, i] = max(r - radius, 0.0) if r >= 0 else np.inf
+    return gap
 
 
 class Episode:
@@ -124,6 +139,9 @@ class Episode:
         CT = np.zeros((n, len(ctrl_v)))
         A = np.zeros((n, NLEGS), np.int16); B = np.zeros((n, NLEGS), np.int16)
         FB = np.zeros((n, N_ANALOG), np.int16)
+        feet_site = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(NLEGS)]
+        FX = np.zeros((n, NLEGS, 3))
+        site_xpos = d.site_xpos
         queue = collections.deque()
         bar = Progress(n, enabled=progress and duration >= 3.0)
         frames = []
@@ -144,6 +162,7 @@ class Episode:
             mujoco.mj_step(m, d, nstep=nstep)
             SD[i] = sd
             CT[i] = ctrl_v
+            FX[i] = site_xpos[feet_site]
             if video is not None:
                 video.maybe_capture(m, d)
             bar.update(i + 1)
@@ -153,8 +172,9 @@ class Episode:
         pos, quat = SD[:, ap:ap + 3], SD[:, aq:aq + 4]
         feet, belly = SD[:, sens.adr_feet] > FOOT_FORCE, SD[:, sens.adr_belly] > BELLY_FORCE
         fb = FB[:, ANALOG_SLICES["force_beta"]]
+        gap = foot_gaps(m, d, FX, feet, self.spec.foot_radius)
         return Trace(ctrl.tick_hz, (np.arange(n) + 1) * self.tick_dt, pos, quat, feet, belly, A, B, fb,
-                     terrain=self.terrain, scenario=self.sc, wall_s=wall, frames=frames, ctrl=CT)
+                     terrain=self.terrain, scenario=self.sc, wall_s=wall, frames=frames, ctrl=CT, foot_gap=gap)
 
 
 class Progress:
@@ -194,4 +214,4 @@ def run_batch(make_controller, scenarios, duration: float) -> list:
     return [Episode(make_controller(), sc).run(duration) for sc in scenarios]
 
 
-__all__ = ["Episode", "Scenario", "Trace", "run_episode", "run_batch", "ModelError", "ControllerError"]
+__all__ = ["Episode", "Scenario", "Trace", "foot_gaps", "run_episode", "run_batch", "ModelError", "ControllerError"]

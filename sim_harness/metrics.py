@@ -9,6 +9,7 @@ BODY_LENGTH_CM = 35.0
 FALL_TILT_DEG = 45.0       # a body tilted further than this has fallen
 STUCK_WINDOW_S = 1.0
 STUCK_SPEED_CMS = 0.5      # slower than this over a whole window is stuck
+SWING_GAP = 0.002          # m: a foot this far above the terrain under it is in swing
 
 
 def yaw_of(q: np.ndarray) -> np.ndarray:
@@ -25,6 +26,17 @@ def up_z(q: np.ndarray) -> np.ndarray:
 def _onsets(flag: np.ndarray) -> int:
     f = np.asarray(flag, bool)
     return int(f[0]) + int(np.count_nonzero(f[1:] & ~f[:-1])) if len(f) else 0
+
+
+def in_swing(tr) -> np.ndarray:
+    """Ticks x 6: the foot is in swing (the leg is stepping), by geometry: more than SWING_GAP above
+    the terrain under it. A foot resting on the ground without load (its touch sensor quiet, the
+    weight on the others) is in stance, as on the paper's Fig. 6; a trace without foot heights falls
+    back on the touch sensors."""
+    gap = getattr(tr, "foot_gap", None)
+    if gap is None:
+        return ~tr.feet
+    return gap > SWING_GAP
 
 
 def compute(tr) -> dict:
@@ -49,7 +61,8 @@ def compute(tr) -> dict:
     for s in range(0, n - w + 1, w):
         if np.linalg.norm(tr.pos[s + w - 1, :2] - tr.pos[s, :2]) * 100 < STUCK_SPEED_CMS * STUCK_WINDOW_S:
             stuck += STUCK_WINDOW_S
-    swing = (~tr.feet).sum(axis=1)
+    swing = in_swing(tr).sum(axis=1)
+    unloaded = (~tr.feet).sum(axis=1)
     return {
         "duration_s": round(T, 4),
         "forward_speed_cm_s": round(forward_cm / T, 3),
@@ -61,6 +74,7 @@ def compute(tr) -> dict:
         "turn_rate_deg_s": round(math.degrees(yaw[-1] - h0) / T, 3),
         "mean_legs_in_swing": round(float(swing.mean()), 3),
         "mean_legs_in_contact": round(float(6 - swing.mean()), 3),
+        "mean_legs_unloaded": round(float(unloaded.mean()), 3),
         "body_height_cm": round(float(np.mean(tr.pos[:, 2])) * 100, 2),
         "max_tilt_deg": round(float(tilt.max()), 2),
         "falls": _onsets(tilt > FALL_TILT_DEG),
@@ -82,6 +96,7 @@ LABELS = [
     ("heading_deg", "heading change", "deg"),
     ("turn_rate_deg_s", "turn rate", "deg/s"),
     ("mean_legs_in_swing", "legs in swing (mean)", "legs"),
+    ("mean_legs_unloaded", "feet without load (mean)", "legs"),
     ("body_height_cm", "body height (mean)", "cm"),
     ("max_tilt_deg", "max tilt", "deg"),
     ("falls", "falls", ""),

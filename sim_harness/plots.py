@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon, Rectangle  # noqa: E402
 
-from .metrics import yaw_of  # noqa: E402
+from .metrics import in_swing, yaw_of  # noqa: E402
 from .model import LEG_NAMES  # noqa: E402
 
 
@@ -27,7 +27,7 @@ def gait_diagram(tr, path: str, window: float | None = None, title: str = "") ->
     dt = 1.0 / tr.tick_hz
     n = len(tr.t)
     lo = 0 if window is None else max(0, n - int(window / dt))
-    swing = ~tr.feet[lo:]
+    swing = in_swing(tr)[lo:]
     t0 = tr.t[lo] - dt
     fig, ax = plt.subplots(figsize=(10, 3.2), dpi=110)
     for row, leg in enumerate(range(6)):
@@ -38,7 +38,7 @@ def gait_diagram(tr, path: str, window: float | None = None, title: str = "") ->
     ax.set_xlim(t0, tr.t[-1])
     ax.set_xlabel("time (s)")
     mean = float(swing.sum(axis=1).mean()) if len(swing) else 0.0
-    ax.set_title(title or f"gait: shaded while a leg is stepping (foot off the ground); "
+    ax.set_title(title or f"gait: shaded while a leg is stepping (foot more than 2 mm off the ground); "
                  f"mean legs in swing {mean:.2f}", fontsize=9)
     ax.grid(axis="x", color="0.85")
     fig.tight_layout()
