@@ -49,6 +49,19 @@ def wide(t: IntT) -> str:
     return "uint64_t" if t.bits == 64 else "uint32_t" if t.bits == 32 else "unsigned int"
 
 
+def div_magic(d: int, nmax: int, mbits: int) -> tuple[int, int] | None:
+    """(m, p) with (n * m) >> p == n // d for every 0 <= n <= nmax and m < 2^mbits, for d >= 2
+    not a power of two; None when there is none. m = ceil(2^p / d) overshoots 2^p / d by e / d
+    (e = m * d - 2^p, 0 < e < d); the floor stays n // d while n * e < 2^p."""
+    for p in range(nmax.bit_length(), 64):
+        m = -(-(1 << p) // d)
+        if m >= 1 << mbits:
+            return None
+        if nmax * (m * d - (1 << p)) < 1 << p:
+            return m, p
+    return None
+
+
 class Emitter:
     def __init__(self, prog: ir.Program, src: str):
         self.p = prog
@@ -179,7 +192,35 @@ class Emitter:
                 return f"bl_fxmul_{t.storage.name}({a}, {b}, {t.fbits})"
             if op == "div":
                 return f"bl_fxdiv_{t.storage.name}({a}, {b}, {t.fbits})"
+        if op in ("div", "mod") and isinstance(t, IntT) and isinstance(e.b, ir.Lit) \
+                and isinstance(e.b.value, int) and e.b.value not in (-1, 0, 1):
+            return self.div_const(op, t, a, e.b.value)
         return f"bl_{op}_{self.storage_name(t)}({a}, {b})"
+
+    def div_const(self, op: str, t: IntT, a: str, d: int) -> str:
+        """a / d or a % d for a constant d other than 0, 1 and -1: no tests for 0 and -1, and
+        on the 8-, 16- and 32-bit widths no division at all where a shift or a multiplication
+        does it (bl_divk_* in bl_runtime.h; the same quotient, truncated toward zero)."""
+        n, ad = t.name, abs(d)
+        if t.bits == 64 or ad > t.hi:  # 64 bits, or a divisor whose magnitude has no T
+            c = "/" if op == "div" else "%"
+            return f"(({self.ctype(t)})({a} {c} {self.value(t, d)}))"
+        if ad & (ad - 1) == 0:
+            m, p = 0, ad.bit_length() - 1
+        else:
+            if t.bits == 8:
+                mp = div_magic(ad, t.hi if not t.signed else 128, 8)
+            elif t.bits == 16:
+                mp = div_magic(ad, t.hi if not t.signed else 32768, 16)
+            else:  # 32 bits: the high half of a 64-bit product
+                mp = div_magic(ad, (1 << 32) - 1, 32)
+                mp = mp if mp and mp[1] >= 32 else None
+            if mp is None and t.bits < 32:
+                return f"bl_{op}_{n}({a}, {self.value(t, d)})"
+            m, p = mp or (0, 0)
+        suffix = "u" if t.bits < 32 else "ul"
+        call = f"bl_{op}k_{n}({a}, {ad}{suffix}, {m}u, {p})"
+        return f"bl_neg_{n}({call})" if op == "div" and d < 0 and t.signed else call
 
     def x_Select(self, e: ir.Select, cx):
         return f"({self.expr(e.c, cx)} ? {self.expr(e.a, cx)} : {self.expr(e.b, cx)})"

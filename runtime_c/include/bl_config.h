@@ -6,9 +6,16 @@
 #include <stdint.h>
 #include <stddef.h>
 
-/* BL_INLINE marks the small helpers below; every C99 compiler accepts `static inline`. */
+/* BL_INLINE marks the small helpers below; every C99 compiler accepts `static inline`. GCC
+ * and clang are told to inline them always: most reduce to an instruction or two once their
+ * constant arguments are known, and avr-gcc -Os would otherwise call some of them (a call and
+ * a return for a conversion that is no instruction at all). */
 #ifndef BL_INLINE
+#if defined(__GNUC__)
+#define BL_INLINE static inline __attribute__((always_inline))
+#else
 #define BL_INLINE static inline
+#endif
 #endif
 
 /* BL_NOINLINE keeps a function out of its caller: generated code marks its per-behavior

@@ -107,6 +107,64 @@ BL_ORDER_OPS(f64, double)
 BL_INLINE float bl_abs_f32(float a) { return a < 0.0f ? -a : a; }
 BL_INLINE double bl_abs_f64(double a) { return a < 0.0 ? -a : a; }
 
+/* ---- division by a constant --------------------------------------------------------- */
+/* bl_divk_N(a, d, m, p) is a / d and bl_modk_N(a, d, m, p) is a % d for a constant d >= 2 that
+ * T holds, as bl_div_N and bl_mod_N give them (truncated toward zero; the remainder takes the
+ * dividend's sign): generated code writes them with m and p from the compiler. A power of two
+ * d = 2^p is a shift (m = 0). Otherwise n / d is (n * m) >> p for every magnitude n of T: a
+ * 16-bit product for 8 bits, 32 for 16, the high half of a 64-bit one for 32 (p >= 32); where
+ * no m fits, m is 0 and a 32-bit T divides. The compiler writes bl_neg_N(bl_divk_N(a, -d, m, p))
+ * for a negative d. */
+BL_INLINE uint8_t bl_udivk_8(uint8_t n, uint8_t d, uint8_t m, uint8_t p) {
+    return (d & (d - 1u)) == 0u ? (uint8_t)(n >> p) : (uint8_t)(((unsigned int)n * m) >> p);
+}
+BL_INLINE uint16_t bl_udivk_16(uint16_t n, uint16_t d, uint16_t m, uint8_t p) {
+    return (d & (d - 1u)) == 0u ? (uint16_t)(n >> p) : (uint16_t)(((uint32_t)n * m) >> p);
+}
+BL_INLINE uint32_t bl_udivk_32(uint32_t n, uint32_t d, uint32_t m, uint8_t p) {
+    if ((d & (d - 1u)) == 0u) return n >> p;
+    if (m == 0u) return n / d;
+    return (uint32_t)(((uint64_t)n * m) >> 32) >> (p - 32u);
+}
+BL_INLINE uint8_t bl_divk_u8(uint8_t a, uint8_t d, uint8_t m, uint8_t p) { return bl_udivk_8(a, d, m, p); }
+BL_INLINE uint16_t bl_divk_u16(uint16_t a, uint16_t d, uint16_t m, uint8_t p) {
+    return bl_udivk_16(a, d, m, p);
+}
+BL_INLINE uint32_t bl_divk_u32(uint32_t a, uint32_t d, uint32_t m, uint8_t p) {
+    return bl_udivk_32(a, d, m, p);
+}
+BL_INLINE int8_t bl_divk_i8(int8_t a, uint8_t d, uint8_t m, uint8_t p) {
+    if (a >= 0) return (int8_t)bl_udivk_8((uint8_t)a, d, m, p);
+    return (int8_t)-(int8_t)bl_udivk_8((uint8_t)(0u - (uint8_t)a), d, m, p);
+}
+BL_INLINE int16_t bl_divk_i16(int16_t a, uint16_t d, uint16_t m, uint8_t p) {
+    if (a >= 0) return (int16_t)bl_udivk_16((uint16_t)a, d, m, p);
+    return (int16_t)-(int16_t)bl_udivk_16((uint16_t)(0u - (uint16_t)a), d, m, p);
+}
+BL_INLINE int32_t bl_divk_i32(int32_t a, uint32_t d, uint32_t m, uint8_t p) {
+    if (a >= 0) return (int32_t)bl_udivk_32((uint32_t)a, d, m, p);
+    return -(int32_t)bl_udivk_32((uint32_t)0u - (uint32_t)a, d, m, p);
+}
+/* a - (a / d) * d: |(a / d) * d| <= |a|, so no step overflows */
+BL_INLINE uint8_t bl_modk_u8(uint8_t a, uint8_t d, uint8_t m, uint8_t p) {
+    return (uint8_t)((unsigned int)a - (unsigned int)bl_udivk_8(a, d, m, p) * d);
+}
+BL_INLINE uint16_t bl_modk_u16(uint16_t a, uint16_t d, uint16_t m, uint8_t p) {
+    return (uint16_t)((unsigned int)a - (unsigned int)bl_udivk_16(a, d, m, p) * d);
+}
+BL_INLINE uint32_t bl_modk_u32(uint32_t a, uint32_t d, uint32_t m, uint8_t p) {
+    return a - bl_udivk_32(a, d, m, p) * d;
+}
+BL_INLINE int8_t bl_modk_i8(int8_t a, uint8_t d, uint8_t m, uint8_t p) {
+    return (int8_t)(a - bl_divk_i8(a, d, m, p) * (int)d);
+}
+BL_INLINE int16_t bl_modk_i16(int16_t a, uint16_t d, uint16_t m, uint8_t p) {
+    return (int16_t)(a - bl_divk_i16(a, d, m, p) * (int)d);
+}
+BL_INLINE int32_t bl_modk_i32(int32_t a, uint32_t d, uint32_t m, uint8_t p) {
+    return a - bl_divk_i32(a, d, m, p) * (int32_t)d;
+}
+
 /* ---- fixed point: storage S of 8, 16 or 32 bits; products and quotients in 32 or 64 ---- */
 BL_INLINE int32_t bl_sar_i32(int32_t x, uint8_t c) { return bl_shr_i32(x, c); }
 BL_INLINE int64_t bl_sar_i64(int64_t x, uint8_t c) { return bl_shr_i64(x, c); }

@@ -149,8 +149,8 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
                 l_s = bl_add_i32(l_s, ((int32_t)((uint32_t)l_k < 6u ? self->i_fb.v[l_k] : 0)));
             }
         }
-        s->m_Bal.cur.avg = bl_div_i32(l_s, INT32_C(6));
-        self->o_corr = bl_wrap_i16((unsigned int)bl_div_i32(s->m_Bal.cur.avg, INT32_C(10)));
+        s->m_Bal.cur.avg = bl_divk_i32(l_s, 6ul, 2863311531u, 34);
+        self->o_corr = bl_wrap_i16((unsigned int)bl_divk_i32(s->m_Bal.cur.avg, 10ul, 3435973837u, 35));
         self->s_corr = 1;
         BL_EVENT(BL_TRACE_SEND, 12u, 0, self->o_corr);
     }
