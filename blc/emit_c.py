@@ -49,6 +49,11 @@ def wide(t: IntT) -> str:
     return "uint64_t" if t.bits == 64 else "uint32_t" if t.bits == 32 else "unsigned int"
 
 
+def ktype(n: int) -> str:
+    """The counter of a loop over n instances: 8 bits where they do (an 8-bit CPU's register)."""
+    return "uint8_t" if n <= 255 else "unsigned"
+
+
 def div_magic(d: int, nmax: int, mbits: int) -> tuple[int, int] | None:
     """(m, p) with (n * m) >> p == n // d for every 0 <= n <= nmax and m < 2^mbits, for d >= 2
     not a power of two; None when there is none. m = ceil(2^p / d) overshoots 2^p / d by e / d
@@ -70,6 +75,7 @@ class Emitter:
         self.behs = {b.name: b for b in prog.behaviors}
         self.mod_index = {m.name: k for k, m in enumerate(prog.modules)}
         self.used_consts: set = set()
+        self.fresh_read: dict = {}  # behavior -> inputs whose f_ flag its code reads
         self.slots: list | None = None  # while rendering one instance of a rolled loop
 
     # ---- types and values ------------------------------------------------------------
@@ -566,6 +572,11 @@ class Emitter:
                 head = "{"
             body += ["    " + head] + inner + ["    }"]
         enter = self.enter_fn(b) if b.machine else None
+        # the inputs whose "arrived this tick" flag the rules read (on, fresh): delivery
+        # writes f_ for these only
+        import re
+        text = "\n".join(body + (enter["body"] if enter else []))
+        self.fresh_read[b.name] = set(re.findall(r"self->f_(\w+)", text))
         sig = f"static void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, uint8_t index)"
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
 
@@ -884,13 +895,15 @@ class Emitter:
         P, p = self.P, self.p
         b = self.behs[inst.behavior]
         L = []
+        read = self.fresh_read.get(b.name)
         for x in b.inputs:
             sink = p.in_sinks[(b.name, inst.index, x.name)]
+            fresh = f"self->f_{x.name}" if read is None or x.name in read else None
             if not sink.inbound and not sink.nodes:
-                L.append(f"        self->f_{x.name} = 0;")
+                if fresh:
+                    L.append(f"        {fresh} = 0;")
                 continue
-            L += self.deliver(sink, f"self->i_{x.name}", f"self->f_{x.name}",
-                              ids[id(sink)], "        ")
+            L += self.deliver(sink, f"self->i_{x.name}", fresh, ids[id(sink)], "        ")
         idx = "0" if inst.index is None else self.slot(inst.index)
         L.append(f"        {P}_b_{b.name}_run(s, self, {idx});")
         for x in b.outputs:
@@ -1001,7 +1014,7 @@ class Emitter:
         lines = [extra + fill.sub(lambda m: subst[int(m.group(1))], x) for x in body]
         L = [f"    {{ /* {title}: one loop, numbers from tables */"]
         L += decls
-        L += ["        unsigned k;", f"        for (k = 0u; k < {n}u; k++) {{"]
+        L += [f"        {ktype(n)} k;", f"        for (k = 0u; k < {n}u; k++) {{"]
         if index:
             L.append(f"            const uint8_t index = {index_expr};")
         if cond not in (None, "1"):
@@ -1064,7 +1077,7 @@ class Emitter:
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
             if b.replicated:
                 iid = f"{self.inst_ids()[b.name]}u + k"
-                L.append(f"    if ({cond}) {{ unsigned k; for (k = 0u; k < {b.count}u; k++) {{ "
+                L.append(f"    if ({cond}) {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{b.name} *self = &s->b_{b.name}[k];")
                 L += ["        " + x.replace("{iid}", iid) for x in lines]
                 L.append("    } }")
@@ -1078,13 +1091,17 @@ class Emitter:
         for (bn, i, port) in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2])):
             b = self.behs[bn]
             if b.replicated and all((bn, j, port) in p.delayed_outputs for j in range(b.count)):
-                if (bn, port) in done:
+                if bn in done:
                     continue
-                done.add((bn, port))
-                L += [f"    {{ unsigned k; for (k = 0u; k < {b.count}u; k++) {{ "
-                      f"{P}_b_{bn} *x = &s->b_{bn}[k];",
-                      f"        x->d_{port} = x->o_{port};", f"        x->ds_{port} = x->s_{port};",
-                      "    } }"]
+                done.add(bn)
+                # one loop a behavior, for every port delayed on all its instances
+                ports = sorted({pt for (bn2, _j, pt) in p.delayed_outputs if bn2 == bn
+                                and all((bn, j, pt) in p.delayed_outputs for j in range(b.count))})
+                L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
+                         f"{P}_b_{bn} *x = &s->b_{bn}[k];")
+                for pt in ports:
+                    L += [f"        x->d_{pt} = x->o_{pt};", f"        x->ds_{pt} = x->s_{pt};"]
+                L.append("    } }")
                 continue
             ref = self.inst_ref(bn, i)
             L += [f"    {ref}.d_{port} = {ref}.o_{port};", f"    {ref}.ds_{port} = {ref}.s_{port};"]

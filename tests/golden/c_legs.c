@@ -233,7 +233,7 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
         static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
         static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
         static const uint8_t t2[6] = {1, 3, 5, 7, 9, 11};
-        unsigned k;
+        uint8_t k;
         for (k = 0u; k < 6u; k++) {
             { /* Leg[.] (tests/golden/c_legs.bl:18) */
                 legs_b_Leg *self = &s->b_Leg[k];
@@ -261,7 +261,6 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
                         got = 1;
                         who = 0;
                     }
-                    self->f_token = got;
                     if (got) self->i_token = val;
                     BL_DELIVERED(t2[k], got, who, val);
                 }
@@ -289,7 +288,6 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s)
                     got = 1;
                     who = 0;
                 }
-                self->f_fb = got;
                 if (got) self->i_fb = val;
                 BL_DELIVERED(12, got, who, 0);
             }
@@ -313,7 +311,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     /* 3. actuators: arbitration and nodes, holding the last value */
     { /* beta[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {13, 14, 15, 16, 17, 18};
-        unsigned k;
+        uint8_t k;
         for (k = 0u; k < 6u; k++) {
             const uint8_t index = (uint8_t)k;
             { /* beta[.] */
@@ -339,7 +337,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         }
     }
     /* 4. timers and counters of running behaviors advance */
-    if (1) { unsigned k; for (k = 0u; k < 6u; k++) { legs_b_Leg *self = &s->b_Leg[k];
+    if (1) { uint8_t k; for (k = 0u; k < 6u; k++) { legs_b_Leg *self = &s->b_Leg[k];
         self->x_t = 0;
         if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
             self->x_t = 1;
@@ -347,7 +345,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         } }
     } }
     /* 5. delayed wires see this tick's messages next tick */
-    { unsigned k; for (k = 0u; k < 6u; k++) { legs_b_Leg *x = &s->b_Leg[k];
+    { uint8_t k; for (k = 0u; k < 6u; k++) { legs_b_Leg *x = &s->b_Leg[k];
         x->d_pass = x->o_pass;
         x->ds_pass = x->s_pass;
     } }
