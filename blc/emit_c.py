@@ -468,7 +468,13 @@ class Emitter:
             state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
         for m in p.modules:
             state.append(f"{P}_m_{m.name} m_{m.name};")
+        groups = []
+        for n, names in self.groups().items():
+            groups.append({"c": f"{P}_g{n}", "n": n, "members": [f"{P}_b_{x} {x};" for x in names]})
+            state.append(f"{P}_g{n} g{n}[{n}];")
         for b in p.behaviors:
+            if b.name in self.group_of:
+                continue
             arr = f"[{b.count}]" if b.replicated else ""
             state.append(f"{P}_b_{b.name} b_{b.name}{arr};")
         used = self.called_functions()
@@ -484,7 +490,7 @@ class Emitter:
             "guard": f"BLC_{P.upper()}_H",
             "types": types, "params": params, "sensors": sensors or ["uint8_t unused_;"],
             "actuators": actuators or ["uint8_t unused_;"], "consts": consts,
-            "modules": modules, "insts": insts, "state": state, "functions": functions,
+            "modules": modules, "insts": insts, "groups": groups, "state": state, "functions": functions,
             "runs": runs, "inits": inits, "mod_inits": mod_inits,
             "init_body": self.init_body(), "tick_body": tick_body,
             "act_init": act_init, "act_safe": act_safe, "has_params": bool(params),
@@ -692,8 +698,32 @@ class Emitter:
         import re
         return re.sub(r"\[[0-9]+\]", "[.]", text)
 
+    def groups(self) -> dict:
+        """count -> the replicated behaviors of that many instances, when there are two or
+        more: their instance k lives in one struct, g<count>[k], so that a loop over k reaches
+        every one of them from one pointer (the step of a rolled loop touches Gesture[k],
+        Servo[k], Step[k] ... together; on an 8-bit CPU each array is a pointer to keep)."""
+        if not hasattr(self, "_groups"):
+            by: dict = {}
+            for b in self.p.behaviors:
+                if b.replicated:
+                    by.setdefault(b.count, []).append(b.name)
+            self._groups = {n: names for n, names in by.items() if len(names) >= 2}
+            self.group_of = {x: n for n, names in self._groups.items() for x in names}
+        return self._groups
+
     def inst_ref(self, name: str, index) -> str:
+        self.groups()
+        if name in self.group_of:
+            return f"s->g{self.group_of[name]}[{self.slot(index)}].{name}"
         return f"s->b_{name}" + ("" if index is None else f"[{self.slot(index)}]")
+
+    def inst_k(self, name: str) -> str:
+        """Instance k of a replicated behavior, in a loop over k."""
+        self.groups()
+        if name in self.group_of:
+            return f"s->g{self.group_of[name]}[k].{name}"
+        return f"s->b_{name}[k]"
 
     def instances_of(self, b: ir.Behavior):
         return list(range(b.count)) if b.replicated else [None]
@@ -1078,7 +1108,7 @@ class Emitter:
             if b.replicated:
                 iid = f"{self.inst_ids()[b.name]}u + k"
                 L.append(f"    if ({cond}) {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
-                         f"{P}_b_{b.name} *self = &s->b_{b.name}[k];")
+                         f"{P}_b_{b.name} *self = &{self.inst_k(b.name)};")
                 L += ["        " + x.replace("{iid}", iid) for x in lines]
                 L.append("    } }")
             else:
@@ -1098,7 +1128,7 @@ class Emitter:
                 ports = sorted({pt for (bn2, _j, pt) in p.delayed_outputs if bn2 == bn
                                 and all((bn, j, pt) in p.delayed_outputs for j in range(b.count))})
                 L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
-                         f"{P}_b_{bn} *x = &s->b_{bn}[k];")
+                         f"{P}_b_{bn} *x = &{self.inst_k(bn)};")
                 for pt in ports:
                     L += [f"        x->d_{pt} = x->o_{pt};", f"        x->ds_{pt} = x->s_{pt};"]
                 L.append("    } }")
