@@ -583,7 +583,12 @@ class Emitter:
         import re
         text = "\n".join(body + (enter["body"] if enter else []))
         self.fresh_read[b.name] = set(re.findall(r"self->f_(\w+)", text))
-        sig = f"static void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, uint8_t index)"
+        # the rules of a replicated behavior stay one function, called from the loop over its
+        # instances: inside it, self is one register pair and its fields small offsets from
+        # it (inlined into the loop, an 8-bit CPU runs out of registers and recomputes them)
+        noinline = "BL_NOINLINE " if b.replicated else ""
+        sig = (f"static {noinline}void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, "
+               f"uint8_t index)")
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
 
     def bind_lines(self, b: ir.Behavior, port: str, name: str, ind: str) -> list[str]:

@@ -12,11 +12,23 @@
 
 #define BL_RUNTIME_VERSION 1
 
+/* Two implementation-defined corners of C, written portably unless the compiler documents
+ * them: a value u of the unsigned type U converted to the signed T of the same width (the
+ * value modulo 2^N), and the right shift of a negative value (the sign copied in). GCC and
+ * clang define both so, and then a plain conversion and a plain >> are the fast spelling. */
+#if defined(__GNUC__)
+#define BL_TO_SIGNED(T, U, TMAX, u) ((T)(u))
+#define BL_SAR(T, a, c) ((T)((a) >> (c)))
+#else
+#define BL_TO_SIGNED(T, U, TMAX, u) ((u) <= (U)(TMAX) ? (T)(u) : (T)(-(T)(U)(~(u)) - 1))
+#define BL_SAR(T, a, c) ((a) < 0 ? (T)~(T)((T)~(a) >> (c)) : (T)((a) >> (c)))
+#endif
+
 /* ---- signed integers: N suffix, T type, U unsigned of same width, W working unsigned -- */
 #define BL_SIGNED_OPS(N, T, U, W, BITS, TMAX)                                              \
     BL_INLINE T bl_wrap_##N(W x) {                                                          \
         U u = (U)x;                                                                         \
-        return u <= (U)TMAX ? (T)u : (T)(-(T)(U)(~u) - 1);                                  \
+        return BL_TO_SIGNED(T, U, TMAX, u);                                                 \
     }                                                                                       \
     BL_INLINE T bl_add_##N(T a, T b) { return bl_wrap_##N((W)(U)a + (W)(U)b); }             \
     BL_INLINE T bl_sub_##N(T a, T b) { return bl_wrap_##N((W)(U)a - (W)(U)b); }             \
@@ -37,7 +49,7 @@
     }                                                                                       \
     BL_INLINE T bl_shr_##N(T a, uint8_t c) {                                                \
         if (c >= BITS) return a < 0 ? (T)-1 : (T)0;                                         \
-        return a < 0 ? (T)~(T)((T)~a >> c) : (T)(a >> c);                                   \
+        return BL_SAR(T, a, c);                                                             \
     }                                                                                       \
     BL_INLINE T bl_abs_##N(T a) { return a < 0 ? bl_neg_##N(a) : a; }                       \
     BL_INLINE T bl_sat_add_##N(T a, T b) {                                                  \

@@ -85,7 +85,7 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uin
 }
 
 /* behavior Leg (tests/golden/c_legs.bl:18): its rules, in source order */
-static void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
+static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
