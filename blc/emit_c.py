@@ -456,8 +456,8 @@ class Emitter:
             modules.append({"name": m.name, "c": f"{P}_m_{m.name}",
                             "fields": [self.decl(v.ty, v.name) for v in m.vars]})
         insts = [self.inst_struct(b) for b in p.behaviors]
-        state = [f"{P}_params params;", f"{P}_sensors in;", f"{P}_actuators out;",
-                 "uint32_t tick;"]
+        state = [f"{P}_params params;"] + ([f"{P}_sensors in;"] if p.delayed_sensors else []) + \
+            [f"{P}_actuators out;", "uint32_t tick;"]
         nm = len(p.modules)
         if nm:
             state += [f"uint8_t mod_active[{nm}];", f"uint8_t mod_on[{nm}];",
@@ -766,8 +766,8 @@ class Emitter:
     def init_body(self) -> list[str]:
         P, p = self.P, self.p
         L = [f"    {P}_params_default(&s->params);", "    s->tick = 0u;"]
-        L += [f"    s->in.{n} = {self.zero(t)};" for n, t, _s in p.sensors]
         if p.delayed_sensors:
+            L += [f"    s->in.{n} = {self.zero(t)};" for n, t, _s in p.sensors]
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = 0;"]
         L += [f"    s->out.{n} = {v};" for n, v in
               [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]]
@@ -793,6 +793,8 @@ class Emitter:
             sub = "" if src.index is None else f".v[{self.slot(src.index)}]"
             if delayed:  # last tick's reading; there is none before tick 1
                 return "s->in_prev_ok", f"s->in_prev.{src.name}{sub}"
+            if not self.p.delayed_sensors:  # the caller's readings, unchanged all tick
+                return "1", f"in->{src.name}{sub}"
             return "1", f"s->in.{src.name}{sub}"
         ref = self.inst_ref(src.name, src.index)
         el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
@@ -826,6 +828,21 @@ class Emitter:
                 ind: str, start_got: str = "0") -> list[str]:
         """Arbitration by priority, then the sink's nodes in declaration order."""
         ct = self.ctype(sink.ty)
+        if len(sink.inbound) == 1 and not sink.nodes and start_got == "0":
+            # one wire and no node: its message, when there is one, goes straight to the
+            # target (no copy of the target's old value to carry through)
+            x = sink.inbound[0]
+            sent, v = self.src_expr(x.src, x.delayed)
+            L = [f"{ind}{{ /* {self.label(sink.text())} */",
+                 f"{ind}    uint8_t got = 0;", f"{ind}    int32_t who = -1;",
+                 f"{ind}    if ({sent}) {{ /* {self.label(x.src.text())} @{x.priority} */",
+                 f"{ind}        {target} = {v};", f"{ind}        got = 1;", f"{ind}        who = 0;",
+                 f"{ind}    }}",
+                 f"{ind}    {fresh} = got;" if fresh is not None else f"{ind}    (void)got;",
+                 f"{ind}    BL_DELIVERED({self.slot(sink_id)}, got, who, "
+                 f"{self.trace_value(sink.ty, target)});",
+                 f"{ind}}}"]
+            return L
         L = [f"{ind}{{ /* {self.label(sink.text())} */",
              f"{ind}    uint8_t got = {start_got};", f"{ind}    int32_t who = -1;",
              f"{ind}    {ct} val = {target};"]
@@ -1064,9 +1081,11 @@ class Emitter:
         L = [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
              "    /* 1. latch the sensors */"]
         if p.delayed_sensors:
-            L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);"]
-        L += ["    s->in = *in;",
-             "    /* (no message has been sent yet: each instance clears its outputs' flags",
+            L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);",
+                  "    s->in = *in;"]
+        else:  # no copy: *in stays as it is for the whole tick, and nothing reads it after
+            L += ["    (void)in; /* read where they are: *in is the same all tick */"]
+        L += ["    /* (no message has been sent yet: each instance clears its outputs' flags",
              "       as its turn in step 2 comes, running or not) */"]
         L.append("    /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */")
         # each run of the schedule is a function of its own: P_tick stays short, and the C
@@ -1082,11 +1101,12 @@ class Emitter:
                 else:
                     parts.append(f"{inst.behavior}[{inst.index}..{seg[-1][j].index}]")
             name = f"{P}_step{k}_" + "_".join(x.behavior for x in seg[0])
-            body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;"]
+            body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;", "    (void)in;"]
             body += self.instances_code(seg, ids)
-            self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s)",
+            self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
+                                         f"const {P}_sensors *in)",
                                   "title": "step 2, " + ", ".join(parts), "body": body})
-            L.append(f"    {name}(s);")
+            L.append(f"    {name}(s, in);")
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
         runs: list[list] = []
         for sink in p.act_sinks:

@@ -181,16 +181,6 @@ void legs_init(legs_state *s)
 {
     legs_params_default(&s->params);
     s->tick = 0u;
-    s->in.force_alpha = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
-    s->in.force_beta = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
-    s->in.whisker = ((legs_arr_bool_2){{0, 0}});
-    s->in.belly = 0;
-    s->in.ir = ((legs_arr_u16_4){{0u, 0u, 0u, 0u}});
-    s->in.pyro = ((legs_arr_u16_5){{0u, 0u, 0u, 0u, 0u}});
-    s->in.incline = 0;
-    s->in.cmd_speed = 0;
-    s->in.cmd_turn = 0;
-    s->in.cmd_gait = 0u;
     s->out.alpha = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
     s->out.beta = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
     { unsigned k; for (k = 0; k < 6u; k++) s->win[k] = 0u; }
@@ -225,10 +215,11 @@ void legs_set_trace(legs_state *s, bl_trace_fn fn, void *user)
 #endif
 
 /* step 2, Leg[0..5]: deliver inputs, run rules, apply output nodes */
-static BL_NOINLINE void legs_step0_Leg(legs_state *s)
+static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
 {
     const legs_params *prm = &s->params;
     (void)prm;
+    (void)in;
     { /* Leg[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
         static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
@@ -242,27 +233,24 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
                 { /* Leg[.].load */
                     uint8_t got = 0;
                     int32_t who = -1;
-                    int16_t val = self->i_load;
                     if (1) { /* force_beta[.] @0 */
-                        val = s->in.force_beta.v[k];
+                        self->i_load = in->force_beta.v[k];
                         got = 1;
                         who = 0;
                     }
                     self->f_load = got;
-                    if (got) self->i_load = val;
-                    BL_DELIVERED(t0[k], got, who, val);
+                    BL_DELIVERED(t0[k], got, who, self->i_load);
                 }
                 { /* Leg[.].token */
                     uint8_t got = 0;
                     int32_t who = -1;
-                    uint8_t val = self->i_token;
                     if (s->b_Leg[t1[k]].ds_pass) { /* Leg[.].pass @0 */
-                        val = s->b_Leg[t1[k]].d_pass;
+                        self->i_token = s->b_Leg[t1[k]].d_pass;
                         got = 1;
                         who = 0;
                     }
-                    if (got) self->i_token = val;
-                    BL_DELIVERED(t2[k], got, who, val);
+                    (void)got;
+                    BL_DELIVERED(t2[k], got, who, self->i_token);
                 }
                 legs_b_Leg_run(s, self, k);
             }
@@ -271,10 +259,11 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s)
 }
 
 /* step 2, Avg: deliver inputs, run rules, apply output nodes */
-static BL_NOINLINE void legs_step1_Avg(legs_state *s)
+static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
 {
     const legs_params *prm = &s->params;
     (void)prm;
+    (void)in;
     { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
         self->s_corr = 0;
@@ -282,13 +271,12 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s)
             { /* Avg.fb */
                 uint8_t got = 0;
                 int32_t who = -1;
-                legs_arr_i16_6 val = self->i_fb;
                 if (1) { /* force_beta @0 */
-                    val = s->in.force_beta;
+                    self->i_fb = in->force_beta;
                     got = 1;
                     who = 0;
                 }
-                if (got) self->i_fb = val;
+                (void)got;
                 BL_DELIVERED(12, got, who, 0);
             }
             legs_b_Avg_run(s, self, 0);
@@ -302,12 +290,12 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     const legs_params *prm = &s->params;
     (void)prm;
     /* 1. latch the sensors */
-    s->in = *in;
+    (void)in; /* read where they are: *in is the same all tick */
     /* (no message has been sent yet: each instance clears its outputs' flags
        as its turn in step 2 comes, running or not) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
-    legs_step0_Leg(s);
-    legs_step1_Avg(s);
+    legs_step0_Leg(s, in);
+    legs_step1_Avg(s, in);
     /* 3. actuators: arbitration and nodes, holding the last value */
     { /* beta[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {13, 14, 15, 16, 17, 18};

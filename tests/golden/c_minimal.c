@@ -71,7 +71,6 @@ void minimal_init(minimal_state *s)
 {
     minimal_params_default(&s->params);
     s->tick = 0u;
-    s->in.button = 0;
     s->out.led = 0;
     minimal_b_Blink_init(&s->b_Blink);
 #ifdef BL_TRACE
@@ -94,25 +93,24 @@ void minimal_set_trace(minimal_state *s, bl_trace_fn fn, void *user)
 #endif
 
 /* step 2, Blink: deliver inputs, run rules, apply output nodes */
-static BL_NOINLINE void minimal_step0_Blink(minimal_state *s)
+static BL_NOINLINE void minimal_step0_Blink(minimal_state *s, const minimal_sensors *in)
 {
     const minimal_params *prm = &s->params;
     (void)prm;
+    (void)in;
     { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
         self->s_light = 0;
         { /* Blink.pressed */
             uint8_t got = 0;
             int32_t who = -1;
-            uint8_t val = self->i_pressed;
             if (1) { /* button @0 */
-                val = s->in.button;
+                self->i_pressed = in->button;
                 got = 1;
                 who = 0;
             }
             self->f_pressed = got;
-            if (got) self->i_pressed = val;
-            BL_DELIVERED(0, got, who, val);
+            BL_DELIVERED(0, got, who, self->i_pressed);
         }
         minimal_b_Blink_run(s, self, 0);
     }
@@ -124,23 +122,22 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
     const minimal_params *prm = &s->params;
     (void)prm;
     /* 1. latch the sensors */
-    s->in = *in;
+    (void)in; /* read where they are: *in is the same all tick */
     /* (no message has been sent yet: each instance clears its outputs' flags
        as its turn in step 2 comes, running or not) */
     /* 2. behaviors in schedule order: deliver inputs, run rules, apply output nodes */
-    minimal_step0_Blink(s);
+    minimal_step0_Blink(s, in);
     /* 3. actuators: arbitration and nodes, holding the last value */
     { /* led */
         uint8_t got = 0;
         int32_t who = -1;
-        uint8_t val = s->out.led;
         if (s->b_Blink.s_light) { /* Blink.light @0 */
-            val = s->b_Blink.o_light;
+            s->out.led = s->b_Blink.o_light;
             got = 1;
             who = 0;
         }
-        if (got) s->out.led = val;
-        BL_DELIVERED(1, got, who, val);
+        (void)got;
+        BL_DELIVERED(1, got, who, s->out.led);
     }
     /* 4. timers and counters of running behaviors advance */
     if (1) { minimal_b_Blink *self = &s->b_Blink;
