@@ -49,6 +49,10 @@ def wide(t: IntT) -> str:
     return "uint64_t" if t.bits == 64 else "uint32_t" if t.bits == 32 else "unsigned int"
 
 
+MAXOF = {"uint8_t": "UINT8_C(0xFF)", "uint16_t": "UINT16_C(0xFFFF)",
+         "uint32_t": "UINT32_C(0xFFFFFFFF)"}
+
+
 def ktype(n: int) -> str:
     """The counter of a loop over n instances: 8 bits where they do (an 8-bit CPU's register)."""
     return "uint8_t" if n <= 255 else "unsigned"
@@ -409,7 +413,9 @@ class Emitter:
                     f"{self.trace_value(s.value.ty, f'self->o_{s.port}')});"]
         if isinstance(s, ir.Start):
             ev = self.timer_event(cx["beh"], s.timer, "BL_TIMER_START", f"self->t_{s.timer}")
-            return [f"{ind}self->t_{s.timer} = bl_at_least1({self.expr(s.ticks, cx)});",
+            ct = self.timer_ctype(cx["beh"], s.timer)
+            cast = "" if ct == "uint32_t" else f"({ct})"
+            return [f"{ind}self->t_{s.timer} = {cast}bl_at_least1({self.expr(s.ticks, cx)});",
                     f"{ind}{ev}"]
         if isinstance(s, ir.Stop):
             ev = self.timer_event(cx["beh"], s.timer, "BL_TIMER_STOP", "0")
@@ -515,13 +521,66 @@ class Emitter:
         for v in b.vars:
             f.append((self.ctype(v.ty), f"v_{v.name}", self.value(v.ty, v.init)))
         for t in b.timers:
-            f += [("uint32_t", f"t_{t}", "0u"), ("uint8_t", f"x_{t}", "0")]
+            f += [(self.timer_ctype(b, t), f"t_{t}", "0u"), ("uint8_t", f"x_{t}", "0")]
         if b.machine:
             f += [("uint8_t", "m_state", "0"), ("uint8_t", "m_started", "0"),
-                  ("uint32_t", "m_time", "0u")]
+                  (self.mtime_ctype(b), "m_time", "0u")]
         if any(r.kind == "every" for r in b.rules):
             f.append(("uint32_t", "ticks", "0u"))
         return f
+
+    @staticmethod
+    def duration_bound(e) -> int | None:
+        """The most ticks a duration can be: a constant, or a parameter (or input) of 16
+        bits or fewer in ticks, ms or s; None when it is not known."""
+        if isinstance(e, ir.Lit) and isinstance(e.value, int):
+            return max(e.value, 0)
+        if isinstance(e, ir.Ticks):
+            v, t = e.value, e.value.ty
+            if isinstance(v, ir.Lit) and isinstance(v.value, int):
+                most = max(v.value, 0)
+            elif isinstance(t, IntT) and t.bits <= 16:
+                most = t.hi
+            else:
+                return None
+            if e.unit == "ms":
+                return -(-most * e.hz // 1000)
+            if e.unit == "s":
+                return most * e.hz
+            return most
+        return None
+
+    @staticmethod
+    def counter_ctype(most: int | None) -> str:
+        if most is None:
+            return "uint32_t"
+        return "uint8_t" if most <= 0xFF else "uint16_t" if most <= 0xFFFF else "uint32_t"
+
+    def timer_ctype(self, b: ir.Behavior, timer: str) -> str:
+        """A timer's count of ticks left: 32 bits, or the narrowest that holds every start
+        when each has a bound (`start t for 25 ticks`): an 8-bit CPU counts it down every
+        tick."""
+        most = 1
+        for x in ir.walk(*b.rules, *([b.machine] if b.machine else [])):
+            if isinstance(x, ir.Start) and x.timer == timer:
+                d = self.duration_bound(x.ticks)
+                if d is None:
+                    return "uint32_t"
+                most = max(most, d)
+        return self.counter_ctype(most)
+
+    def mtime_ctype(self, b: ir.Behavior) -> str:
+        """A machine's ticks in its state, saturating: compared only with `after` durations,
+        so a counter that stops at the longest of them (or beyond) gives the same answers."""
+        most = 1
+        for st in b.machine.states:
+            for t in st.transitions:
+                if t.kind == "after":
+                    d = self.duration_bound(t.after)
+                    if d is None:
+                        return "uint32_t"
+                    most = max(most, d)
+        return self.counter_ctype(most)
 
     def inst_struct(self, b: ir.Behavior) -> dict:
         f = [f"{ct} {name};" for ct, name, _v in self.inst_fields(b)] or ["uint8_t unused_;"]
@@ -657,7 +716,7 @@ class Emitter:
         enter = f"{P}_b_{b.name}_enter(s, self, index, "
         out = [f"{ind}if (!self->m_started) {{", f"{ind}    self->m_started = 1;",
                f"{ind}    {enter}0);",
-               f"{ind}}} else if (self->m_time != UINT32_C(0xFFFFFFFF)) {{",
+               f"{ind}}} else if (self->m_time != {MAXOF[self.mtime_ctype(b)]}) {{",
                f"{ind}    self->m_time++;", f"{ind}}}",
                f"{ind}switch (self->m_state) {{"]
         for k, st in enumerate(b.machine.states):

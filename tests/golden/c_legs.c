@@ -119,7 +119,7 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
     switch (self->m_state) {
     case 0: /* Down (tests/golden/c_legs.bl:30) */
         if (self->i_token) {
-            self->t_t = bl_at_least1(UINT32_C(10));
+            self->t_t = (uint8_t)bl_at_least1(UINT32_C(10));
             BL_EVENT(BL_TRACE_TIMER, 0u + index, 0 * 4 + BL_TIMER_START, self->t_t);
             legs_b_Leg_enter(s, self, index, 1); /* -> Up */
         }

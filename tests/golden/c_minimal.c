@@ -34,7 +34,7 @@ static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t
         const uint8_t l_p = self->i_pressed;
         (void)l_p;
         if (l_p) {
-            self->t_hold = bl_at_least1(UINT32_C(5));
+            self->t_hold = (uint8_t)bl_at_least1(UINT32_C(5));
             BL_EVENT(BL_TRACE_TIMER, 0u + index, 0 * 4 + BL_TIMER_START, self->t_hold);
         }
     }
