@@ -32,13 +32,17 @@ view: $(STAMP)
 	$(PY) -m sim_harness view --program controllers/tripod.bl
 
 # The serial host driver and the AVR firmware for one program (docs/serial-protocol.md).
+# MODE=onboard runs the program on the microcontroller, MODE=relay is the robot's side of blc-host;
+# BOARD names runtime_c/platform/boards/BOARD.h (the pins).
 PROGRAM ?= controllers/tripod.bl
 MCU ?= atmega328p
+MODE ?= onboard
+BOARD ?= default
 host: $(STAMP)
 	$(PY) tools/build_target.py host --program $(PROGRAM)
 
 firmware: $(STAMP)
-	$(PY) tools/build_target.py firmware --program $(PROGRAM) --mcu $(MCU)
+	$(PY) tools/build_target.py firmware --program $(PROGRAM) --mcu $(MCU) --mode $(MODE) --board $(BOARD)
 
 clean:
 	rm -rf build out .pytest_cache

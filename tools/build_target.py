@@ -2,7 +2,11 @@
 """Build one program for the serial host (blc-host) or the AVR firmware: blc, the layout header, the compiler.
 
 usage: tools/build_target.py host|firmware [--program P.bl] [--out DIR] [--mcu atmega328p]
+                             [--mode onboard|relay] [--board default]
 Prints the path of what it built (the host binary, or the firmware's .elf).
+Firmware modes: `onboard` runs the program on the microcontroller (avr.c); `relay` is the robot's
+side of a PC in the loop (avr_relay.c: sensors out, commands from blc-host in, no P_tick).
+Boards: runtime_c/platform/boards/BOARD.h (the pins of the servos and the analog inputs).
 """
 from __future__ import annotations
 
@@ -78,14 +82,30 @@ def build_host(program: str, out: str, cc: str | None = None, extra: list | None
     return exe
 
 
-def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list | None = None) -> str:
+MODES = {"onboard": "avr.c", "relay": "avr_relay.c"}
+BOARDS_DIR = os.path.join(RUNTIME, "platform", "boards")
+
+
+def boards() -> list:
+    return sorted(os.path.splitext(f)[0] for f in os.listdir(BOARDS_DIR) if f.endswith(".h"))
+
+
+def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list | None = None,
+                   mode: str = "onboard", board: str = "default") -> str:
     if not shutil.which("avr-gcc"):
         raise BuildError("avr-gcc is not installed (apt-get install -y --no-install-recommends gcc-avr avr-libc)")
+    if mode not in MODES:
+        raise BuildError(f"unknown firmware mode `{mode}` (have {', '.join(MODES)})")
+    if board not in boards():
+        raise BuildError(f"unknown board `{board}` (have {', '.join(boards())}: runtime_c/platform/boards/)")
     c_path, m = generate_c(program, out)
-    elf = os.path.join(out, f"{m['program']}-{mcu}.elf")
-    _run(["avr-gcc", f"-mmcu={mcu}"] + AVR_CFLAGS + (extra or []) + ["-I", os.path.join(RUNTIME, "include"),
-          "-I", out, c_path, os.path.join(RUNTIME, "platform", "bl_serial.c"),
-          os.path.join(RUNTIME, "platform", "avr.c"), "-Wl,--gc-sections", "-o", elf], "building the firmware")
+    stem = m["program"] + ("-relay" if mode == "relay" else "") + ("" if board == "default" else f"-{board}")
+    elf = os.path.join(out, f"{stem}-{mcu}.elf")
+    plat = os.path.join(RUNTIME, "platform")
+    _run(["avr-gcc", f"-mmcu={mcu}"] + AVR_CFLAGS + (extra or []) + [f'-DBL_BOARD_H="boards/{board}.h"',
+          "-I", os.path.join(RUNTIME, "include"), "-I", out, c_path, os.path.join(plat, "bl_serial.c"),
+          os.path.join(plat, "avr_hal.c"), os.path.join(plat, MODES[mode]), "-Wl,--gc-sections", "-o", elf],
+         f"building the {mode} firmware")
     _run(["avr-objcopy", "-O", "ihex", "-R", ".eeprom", elf, elf[:-4] + ".hex"], "avr-objcopy")
     return elf
 
@@ -96,6 +116,9 @@ def main(argv=None) -> int:
     ap.add_argument("--program", default="controllers/tripod.bl")
     ap.add_argument("--out", default=None, help="default build/host/NAME or build/firmware/NAME")
     ap.add_argument("--mcu", default="atmega328p")
+    ap.add_argument("--mode", default="onboard", choices=sorted(MODES), help="firmware: the program on board, "
+                    "or a relay for blc-host (default onboard)")
+    ap.add_argument("--board", default="default", help="firmware: runtime_c/platform/boards/BOARD.h (default)")
     a = ap.parse_args(argv)
     stem = os.path.splitext(os.path.basename(a.program))[0]
     out = a.out or os.path.join(ROOT, "build", a.target, stem)
@@ -103,7 +126,7 @@ def main(argv=None) -> int:
         if a.target == "host":
             path = build_host(a.program, out)
         else:
-            path = build_firmware(a.program, out, a.mcu)
+            path = build_firmware(a.program, out, a.mcu, mode=a.mode, board=a.board)
             print(_run(["avr-size", path], "avr-size").rstrip(), file=sys.stderr)
     except BuildError as e:
         print(f"error: {e}", file=sys.stderr)

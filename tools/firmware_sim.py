@@ -71,3 +71,90 @@ def avr_size(elf: str) -> dict:
     p = subprocess.run(["avr-size", elf], capture_output=True, text=True, check=True)
     text, data, bss = (int(x) for x in p.stdout.splitlines()[1].split()[:3])
     return {"text": text, "data": data, "bss": bss, "flash": text + data, "ram": data + bss}
+
+
+# --- the robot on a pty: firmware in simavr in real time, driven by blc-host -----------------------
+
+SERVO_PINS = {   # servo channel k (alpha 0..5, beta 0..5) -> (port, bit), per board header
+    "default": [("D", 2 + k) for k in range(6)] + [("B", k) for k in range(6)],
+    "mega": [("A", k) for k in range(6)] + [("C", k) for k in range(6)],
+}
+
+
+def servo_us(tenth_deg: int) -> int:
+    """The documented mapping: 1500 us + 0.556 us per 0.1 degree (C's truncating 5/9), 500..2500 us."""
+    v = int(tenth_deg) * 5
+    us = 1500 + (abs(v) // 9) * (1 if v >= 0 else -1)
+    return min(2500, max(500, us))
+
+
+class PtyFirmware:
+    """tools/simavr_run -p: the firmware's UART on a pty (.path), paced to the wall clock; .finish() -> log."""
+
+    def __init__(self, runner: str, elf: str, log: str, mcu: str = "atmega328p", seconds: float = 4.0,
+                 adc: dict | None = None):
+        args = [runner, "-p", "-m", mcu, "-f", "16000000", "-s", str(seconds), "-l", log]
+        for ch, count in (adc or {}).items():
+            args += ["-a", f"{ch}={count}"]
+        self.log = log
+        self.p = subprocess.Popen(args + [elf], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.path = self.p.stdout.readline().strip()
+        if not self.path.startswith("/dev/"):
+            self.p.kill()
+            raise SimError(f"simavr_run -p printed no pty: {self.path!r} {self.p.stderr.read()}")
+
+    def finish(self, timeout: float = 60.0, stop: bool = False) -> "SimLog":
+        """The log, once the simulated seconds are done (or at once, with stop: SIGTERM)."""
+        if stop:
+            self.p.terminate()
+        _o, err = self.p.communicate(timeout=timeout)
+        if self.p.returncode != 0:
+            raise SimError(f"simavr_run -p failed (exit {self.p.returncode}): {err.strip()}")
+        self.stderr = err
+        return SimLog(self.log)
+
+
+class SimLog:
+    """simavr_run -p's event log: frames each way and pin edges, each with its cycle."""
+
+    def __init__(self, path: str):
+        self.rx, self.tx, self.ticks = [], [], []
+        self.edges = {}
+        for ln in open(path):
+            w = ln.split()
+            if w[0] in ("rx", "tx"):
+                (self.rx if w[0] == "rx" else self.tx).append((int(w[1]), bytes.fromhex(w[2])))
+            elif w[0] == "pin":
+                self.edges.setdefault((w[2], int(w[3])), []).append((int(w[1]), int(w[4])))
+            elif w[0] == "tick":
+                self.ticks.append((int(w[1]), int(w[2])))
+
+    @staticmethod
+    def frames(raw: list, cap: int = 4096) -> list:
+        """(cycle, type, seq, payload) of each good frame in a list of (cycle, on-wire bytes)."""
+        out = []
+        for cyc, data in raw:
+            rx = sp.Rx(cap)
+            out += [(cyc, t, s, p) for t, s, p in rx.feed(data)]
+        return out
+
+    def pulses(self, port: str, bit: int, freq: int = 16000000) -> list:
+        """(start cycle, width in us) of each high pulse on a pin."""
+        e = self.edges.get((port, bit), [])
+        return [(a[0], (b[0] - a[0]) * 1e6 / freq) for a, b in zip(e, e[1:]) if a[1] == 1 and b[1] == 0]
+
+
+def wait_lines(path: str, n: int, timeout: float = 30.0, what: str = "") -> int:
+    """Waits until a file (a blc-host trace, written as it goes) has n lines; returns how many."""
+    import time
+    t = time.monotonic() + timeout
+    while time.monotonic() < t:
+        try:
+            with open(path) as f:
+                k = sum(1 for w in f if w.startswith(what))
+        except OSError:
+            k = 0
+        if k >= n:
+            return k
+        time.sleep(0.05)
+    raise SimError(f"{path}: fewer than {n} lines {what!r} after {timeout} s")

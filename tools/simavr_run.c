@@ -1,15 +1,37 @@
-/* simavr_run.c: runs firmware in simavr, one serial exchange at a time, counting each tick's cycles.
+/* simavr_run.c: runs firmware in simavr: one serial exchange at a time, or in real time on a pty.
  *
  * usage: simavr_run [-m MCU] [-f HZ] [-t CYCLES] FIRMWARE.elf INPUT OUTPUT
  * INPUT holds on-wire frames (each ending in its 0 delimiter). Each is fed to UART0 and the
  * simulation runs until the firmware has sent one whole frame back (or CYCLES pass, default
  * 4000000); then the next. Every byte the firmware sent goes to OUTPUT. On stdout, one line a
  * program tick: "tick CYCLES", the cycles between the firmware's GPIOR0 = 1 and GPIOR0 = 0.
+ *
+ * usage: simavr_run -p [-m MCU] [-f HZ] [-s SECONDS] [-a CH=COUNT]... [-l LOG] FIRMWARE.elf
+ * The robot on a pseudo-terminal: UART0 is bridged to a pty whose path is the first line on
+ * stdout, and the simulation is paced to the wall clock (simulated time never runs ahead of
+ * real time; it falls behind when the machine is slower) for SECONDS of simulated time (default
+ * 5), or until SIGTERM/SIGINT. -a puts COUNT (0..1023 of AVcc) on analog input CH. LOG gets one
+ * line an event, each with its cycle: "rx CYCLE HEX" a frame fed to the UART (its bytes on the
+ * wire, the 0 included; the cycle of its last byte), "tx CYCLE HEX" a frame the firmware sent,
+ * "pin CYCLE PORT BIT VALUE" an I/O pin that changed, "tick CYCLE LEN" a program tick (GPIOR0).
+ *
  * Build: cc -O2 simavr_run.c $(pkg-config --cflags --libs simavr) -lelf
  */
+#define _DEFAULT_SOURCE
+#define _XOPEN_SOURCE 600
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <simavr/avr_adc.h>
+#include <simavr/avr_ioport.h>
 
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
@@ -24,12 +46,54 @@ static int xoff;
 static avr_cycle_count_t tick_start;
 static unsigned long ticks;
 
+/* the pty mode's state */
+static int pty_mode;
+static FILE *event_log;
+static avr_t *the_avr;
+static unsigned char tx_q[1 << 16];         /* bytes from the firmware, not yet written to the pty */
+static size_t tx_q_len;
+static unsigned char tx_frame[4096];        /* the frame the firmware is sending, for the log */
+static size_t tx_frame_len;
+static volatile sig_atomic_t stop_now;
+static FILE *path_out;
+
+static void log_frame(const char *dir, const unsigned char *p, size_t n)
+{
+    size_t k;
+    if (!event_log) return;
+    fprintf(event_log, "%s %llu ", dir, (unsigned long long)the_avr->cycle);
+    for (k = 0; k < n; k++) fprintf(event_log, "%02x", p[k]);
+    fputc('\n', event_log);
+}
+
 static void on_uart_out(struct avr_irq_t *irq, uint32_t value, void *param)
 {
+    unsigned char b = (unsigned char)(value & 0xFF);
     (void)irq;
     (void)param;
-    fputc((int)(value & 0xFF), out);
-    if ((value & 0xFF) == 0) frames_out++;
+    if (b == 0) frames_out++;
+    if (!pty_mode) {
+        fputc(b, out);
+        return;
+    }
+    if (tx_q_len < sizeof tx_q) tx_q[tx_q_len++] = b;
+    if (tx_frame_len < sizeof tx_frame) tx_frame[tx_frame_len++] = b;
+    if (b == 0) {
+        log_frame("tx", tx_frame, tx_frame_len);
+        tx_frame_len = 0;
+    }
+}
+
+static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    static uint8_t last[16];
+    intptr_t port = (intptr_t)param;
+    uint8_t bit = (uint8_t)(irq->irq & 7u), m = (uint8_t)(1u << bit), v = (uint8_t)(value ? m : 0);
+    if ((last[port] & m) == v) return;
+    last[port] = (uint8_t)((last[port] & ~m) | v);
+    if (event_log)
+        fprintf(event_log, "pin %llu %c %u %u\n", (unsigned long long)the_avr->cycle, (char)('A' + port), bit,
+                value ? 1u : 0u);
 }
 
 static void on_xon(struct avr_irq_t *irq, uint32_t value, void *param)
@@ -49,16 +113,154 @@ static void on_gpior0(struct avr_t *avr, avr_io_addr_t addr, uint8_t v, void *pa
     (void)param;
     if (v && !avr->data[addr]) tick_start = avr->cycle;
     if (!v && avr->data[addr]) {
-        printf("tick %llu\n", (unsigned long long)(avr->cycle - tick_start));
+        if (pty_mode) {
+            if (event_log)
+                fprintf(event_log, "tick %llu %llu\n", (unsigned long long)tick_start,
+                        (unsigned long long)(avr->cycle - tick_start));
+        } else {
+            printf("tick %llu\n", (unsigned long long)(avr->cycle - tick_start));
+        }
         ticks++;
     }
     avr->data[addr] = v;
 }
 
+static void on_stop(int sig)
+{
+    (void)sig;
+    stop_now = 1;
+}
+
+/* simavr's own sleep would wait in real time; the pty loop paces the clock itself */
+static void sleep_none(avr_t *avr, avr_cycle_count_t how_long)
+{
+    (void)avr;
+    (void)how_long;
+}
+
+static long long wall_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (long long)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+static int run_pty(avr_t *avr, unsigned long freq, double seconds, const char *log_path, int nadc,
+                   const int *adc_ch, const int *adc_count)
+{
+    static unsigned char in_q[1 << 16], in_frame[4096];
+    size_t in_len = 0, in_pos = 0, in_frame_len = 0;
+    avr_irq_t *in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    avr_cycle_count_t end = (avr_cycle_count_t)(seconds * (double)freq);
+    struct termios tio;
+    struct sigaction sa;
+    long long t0;
+    int master, slave, k, state = cpu_Running;
+    intptr_t port;
+    const char *name;
+
+    master = posix_openpt(O_RDWR | O_NOCTTY);
+    if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0 || !(name = ptsname(master))) {
+        fprintf(stderr, "error: cannot make a pty: %s\n", strerror(errno));
+        return 2;
+    }
+    /* hold the slave open so that a host closing it does not hang the master up */
+    slave = open(name, O_RDWR | O_NOCTTY);
+    if (slave < 0 || tcgetattr(slave, &tio) != 0) {
+        fprintf(stderr, "error: %s: %s\n", name, strerror(errno));
+        return 2;
+    }
+    cfmakeraw(&tio);
+    tcsetattr(slave, TCSANOW, &tio);
+    fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+    if (log_path) {
+        event_log = fopen(log_path, "w");
+        if (!event_log) {
+            fprintf(stderr, "error: %s: %s\n", log_path, strerror(errno));
+            return 2;
+        }
+    }
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    avr->sleep = sleep_none;
+    avr->vcc = avr->avcc = avr->aref = 5000;
+    for (port = 0; port < 12; port++) {
+        avr_irq_t *pins = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ((char)('A' + port)), 0);
+        if (!pins) continue;
+        for (k = 0; k < 8; k++) avr_irq_register_notify(pins + k, on_pin, (void *)port);
+    }
+    for (k = 0; k < nadc; k++) {
+        /* simavr converts millivolts to counts as mV * 1023 / AVcc, rounding down: round up here */
+        uint32_t mv = (uint32_t)((adc_count[k] * 5000 + 1022) / 1023);
+        avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + adc_ch[k]), mv);
+    }
+    fprintf(path_out, "%s\n", name);
+    fflush(path_out);
+
+    t0 = wall_ns();
+    while (avr->cycle < end && !stop_now) {
+        long long target = (long long)((double)(wall_ns() - t0) * 1e-9 * (double)freq);
+        ssize_t n;
+        struct pollfd pf;
+        if (target > (long long)end) target = (long long)end;
+        /* bytes from the host, then on to the UART as its FIFO takes them */
+        if (in_pos == in_len) in_pos = in_len = 0;
+        n = read(master, in_q + in_len, sizeof in_q - in_len);
+        if (n > 0) in_len += (size_t)n;
+        while (in_pos < in_len && !xoff) {
+            unsigned char b = in_q[in_pos++];
+            avr_raise_irq(in_irq, b);
+            if (in_frame_len < sizeof in_frame) in_frame[in_frame_len++] = b;
+            if (b == 0) {
+                log_frame("rx", in_frame, in_frame_len);
+                in_frame_len = 0;
+            }
+        }
+        /* run up to now, a millisecond at most between looks at the pty */
+        {
+            avr_cycle_count_t stop_at = avr->cycle + freq / 1000;
+            if ((long long)stop_at > target) stop_at = (avr_cycle_count_t)target;
+            while (avr->cycle < stop_at && state != cpu_Done && state != cpu_Crashed) {
+                state = avr_run(avr);
+                if (xoff == 0 && in_pos < in_len) break;
+            }
+        }
+        if (state == cpu_Done || state == cpu_Crashed) {
+            fprintf(stderr, "error: the firmware %s at cycle %llu\n", state == cpu_Done ? "stopped" : "crashed",
+                    (unsigned long long)avr->cycle);
+            return 1;
+        }
+        if (tx_q_len) {
+            n = write(master, tx_q, tx_q_len);
+            if (n > 0) {
+                memmove(tx_q, tx_q + n, tx_q_len - (size_t)n);
+                tx_q_len -= (size_t)n;
+            }
+        }
+        if ((long long)avr->cycle >= target && avr->cycle < end) {
+            pf.fd = master;
+            pf.events = POLLIN;
+            pf.revents = 0;
+            (void)poll(&pf, 1, 1);
+        }
+    }
+    if (event_log) fclose(event_log);
+    fprintf(stderr, "simavr_run: %.3f s simulated in %.3f s, %lu ticks, %lu frames out\n",
+            (double)avr->cycle / (double)freq, (double)(wall_ns() - t0) * 1e-9, ticks, frames_out);
+    close(slave);
+    close(master);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    const char *mcu = "atmega328p";
+    const char *mcu = "atmega328p", *log_path = NULL;
     unsigned long freq = 16000000UL, limit = 4000000UL;
+    double seconds = 5.0;
+    int adc_ch[16], adc_count[16], nadc = 0;
     elf_firmware_t fw;
     avr_t *avr;
     avr_irq_t *in_irq;
@@ -66,16 +268,35 @@ int main(int argc, char **argv)
     unsigned char *buf;
     long n, pos = 0;
     int i = 1;
-    for (; i < argc && argv[i][0] == '-'; i += 2) {
+    while (i < argc && argv[i][0] == '-') {
+        if (!strcmp(argv[i], "-p")) {
+            pty_mode = 1;
+            i++;
+            continue;
+        }
         if (i + 1 >= argc) break;
         if (!strcmp(argv[i], "-m")) mcu = argv[i + 1];
         else if (!strcmp(argv[i], "-f")) freq = strtoul(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "-t")) limit = strtoul(argv[i + 1], NULL, 10);
+        else if (!strcmp(argv[i], "-s")) seconds = strtod(argv[i + 1], NULL);
+        else if (!strcmp(argv[i], "-l")) log_path = argv[i + 1];
+        else if (!strcmp(argv[i], "-a") && nadc < 16
+                 && sscanf(argv[i + 1], "%d=%d", &adc_ch[nadc], &adc_count[nadc]) == 2 && adc_ch[nadc] >= 0
+                 && adc_ch[nadc] < 16 && adc_count[nadc] >= 0 && adc_count[nadc] < 1024)
+            nadc++;
         else break;
+        i += 2;
     }
-    if (argc - i != 3) {
-        fprintf(stderr, "usage: simavr_run [-m MCU] [-f HZ] [-t CYCLES] FIRMWARE.elf INPUT OUTPUT\n");
+    if (argc - i != (pty_mode ? 1 : 3)) {
+        fprintf(stderr, "usage: simavr_run [-m MCU] [-f HZ] [-t CYCLES] FIRMWARE.elf INPUT OUTPUT\n"
+                        "       simavr_run -p [-m MCU] [-f HZ] [-s SECONDS] [-a CH=COUNT]... [-l LOG] FIRMWARE.elf\n");
         return 2;
+    }
+    if (pty_mode) {
+        /* simavr's own messages go to stderr: stdout is for the pty's path alone */
+        fflush(stdout);
+        path_out = fdopen(dup(1), "w");
+        dup2(2, 1);
     }
     memset(&fw, 0, sizeof fw);
     if (elf_read_firmware(argv[i], &fw) != 0) {
@@ -91,6 +312,14 @@ int main(int argc, char **argv)
     avr->frequency = (uint32_t)freq;
     avr->log = 0;
     avr_load_firmware(avr, &fw);
+    the_avr = avr;
+    if (pty_mode) {
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), on_uart_out, NULL);
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), on_xon, NULL);
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), on_xoff, NULL);
+        avr_register_io_write(avr, GPIOR0_DATA, on_gpior0, NULL);
+        return run_pty(avr, freq, seconds, log_path, nadc, adc_ch, adc_count);
+    }
     in = fopen(argv[i + 1], "rb");
     out = fopen(argv[i + 2], "wb");
     if (!in || !out) {

@@ -299,7 +299,7 @@ int main(int argc, char **argv)
     const char *dev = NULL, *trace_path = NULL;
     long baud = 115200, timeout_ms = 200, hello_ms = 3000, max_ticks = 0;
     int quiet = 0, i, in_safe = 0, rc = 0;
-    int64_t period, next, last_good, t_hello;
+    int64_t period, next, last_good, t_hello, last_hello;
     speed_t speed;
     struct sigaction sa;
     link_state ls;
@@ -385,6 +385,7 @@ int main(int argc, char **argv)
     ls.hs.got = 0;
     ls.tick_input = &in;
     t_hello = now_ns();
+    last_hello = t_hello - 100000000;
     while (!ls.hs.got && !stop_signal) {
         int64_t t = now_ns();
         struct pollfd pf = {h.fd, POLLIN, 0};
@@ -393,8 +394,12 @@ int main(int argc, char **argv)
             print_counters(&h, stderr);
             return 4;
         }
-        send_hello(&h);
-        (void)poll(&pf, 1, 100);
+        /* every 100 ms, not at each wake-up: part of the answer may be in already */
+        if (t - last_hello >= 100000000) {
+            send_hello(&h);
+            last_hello = t;
+        }
+        (void)poll(&pf, 1, (int)((last_hello + 100000000 - t) / 1000000) + 1);
         if (drain(&h, on_frame, &ls) < 0) {
             fprintf(stderr, "error: %s: the device went away: %s\n", dev, strerror(errno));
             return 3;
