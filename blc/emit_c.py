@@ -617,6 +617,7 @@ class Emitter:
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        body += [f"    self->s_{x.name} = 0;" for x in b.outputs]  # nothing sent yet this tick
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.src}:{r.span.line}) */")
             if r.kind == "machine":
@@ -1035,14 +1036,18 @@ class Emitter:
                               f"[{self.label(f'[{inst.index}]')[1:-1]}]")
             L.append(f"    {{ /* {label} ({self.src}:{b.span.line}) */")
             L.append(f"        {self.P}_b_{b.name} *self = &{self.inst_ref(b.name, inst.index)};")
-            # an instance's outputs carry nothing until it sends, this tick, whether it runs
-            L += [f"        self->s_{x.name} = 0;" for x in b.outputs]
+            # an instance's outputs carry nothing until it sends, this tick, whether it runs:
+            # its run function clears their flags first (self-relative there), and an
+            # instance that does not run has them cleared here
             body = self.instance_body(inst, ids)
             if cond == "1":
                 L += body
             else:
                 L.append(f"        if ({cond}) {{")
                 L += ["    " + x for x in body]
+                if b.outputs:
+                    L.append("        } else {")
+                    L += [f"            self->s_{x.name} = 0;" for x in b.outputs]
                 L.append("        }")
             L.append("    }")
         return L

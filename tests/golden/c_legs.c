@@ -89,6 +89,8 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    self->s_beta = 0;
+    self->s_pass = 0;
     /* on load (tests/golden/c_legs.bl:26) */
     if (self->f_load) {
         const int16_t l_v = self->i_load;
@@ -140,6 +142,7 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    self->s_corr = 0;
     /* always (tests/golden/c_legs.bl:38) */
     {
         int32_t l_s = INT32_C(0);
@@ -228,8 +231,6 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
         for (k = 0u; k < 6u; k++) {
             { /* Leg[.] (tests/golden/c_legs.bl:18) */
                 legs_b_Leg *self = &s->b_Leg[k];
-                self->s_beta = 0;
-                self->s_pass = 0;
                 { /* Leg[.].load */
                     uint8_t got = 0;
                     int32_t who = -1;
@@ -266,7 +267,6 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
     (void)in;
     { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
-        self->s_corr = 0;
         if (s->mod_active[0]) {
             { /* Avg.fb */
                 uint8_t got = 0;
@@ -280,6 +280,8 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
                 BL_DELIVERED(12, got, who, 0);
             }
             legs_b_Avg_run(s, self, 0);
+        } else {
+            self->s_corr = 0;
         }
     }
 }

@@ -29,6 +29,7 @@ static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t
 {
     const minimal_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    self->s_light = 0;
     /* on pressed (tests/golden/c_minimal.bl:12) */
     if (self->f_pressed) {
         const uint8_t l_p = self->i_pressed;
@@ -100,7 +101,6 @@ static BL_NOINLINE void minimal_step0_Blink(minimal_state *s, const minimal_sens
     (void)in;
     { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
-        self->s_light = 0;
         { /* Blink.pressed */
             uint8_t got = 0;
             int32_t who = -1;
