@@ -3,7 +3,8 @@
  * Integer arithmetic here is the language's, not C's: every operation on every width has one
  * result on every target (docs/language.md, "Numbers"). Operations are done in unsigned
  * arithmetic of the operand's width or wider, where C defines wrap-around, and converted back
- * to the signed type without relying on implementation-defined conversions.
+ * to the signed type without relying on implementation-defined conversions (except where the
+ * compiler documents them as needed: BL_TO_SIGNED and BL_SAR below).
  */
 #ifndef BL_RUNTIME_H
 #define BL_RUNTIME_H
