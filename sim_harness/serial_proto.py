@@ -5,14 +5,16 @@ import json
 from dataclasses import dataclass, field
 
 VERSION = 1
-HELLO, SENSORS, ACTUATORS = 0x01, 0x02, 0x03
+HELLO, SENSORS, ACTUATORS, COMMAND = 0x01, 0x02, 0x03, 0x04
 HEADER, CRC = 3, 2
 HELLO_SIZE = 40
 ACT_PREFIX = 3
 FLAG_SAFE = 0x01
-ROLE_CONTROLLER, ROLE_ROBOT = 0, 1
+ROLE_CONTROLLER, ROLE_ROBOT, ROLE_ONBOARD = 0, 1, 2
 F_BOOL = 0x01
-COUNTERS = ("frames", "cobs", "crc", "length", "overrun", "type", "dup", "order", "gap", "value", "hello")
+CMD_CLEAR = 0x01
+CMD_ENTRY = 3        # index u16, size u8, then the value
+COUNTERS = ("frames", "cobs", "crc", "length", "overrun", "type", "dup", "order", "gap", "value", "hello", "field")
 
 
 class ProtocolError(Exception):
@@ -178,6 +180,60 @@ def runs_of(fields: list) -> list:
     return out
 
 
+@dataclass
+class Scalar:
+    """One scalar of a layout, in wire order: its name as the program writes it, its type."""
+    name: str
+    type: dict
+
+    @property
+    def size(self) -> int:
+        return self.type["size"]
+
+
+def scalars_of(fields: list) -> list:
+    """Every scalar of a struct's fields, in wire order (the COMMAND frame's indices)."""
+    out = []
+
+    def walk(name: str, t: dict) -> None:
+        if _scalar(t):
+            out.append(Scalar(name, t))
+        elif t["kind"] == "array":
+            for i in range(t["len"]):
+                walk(f"{name}[{i}]", t["elem"])
+        elif t["kind"] == "struct":
+            for f in t["fields"]:
+                walk(f"{name}.{f['name']}", f["type"])
+        else:
+            raise ProtocolError(f"type kind `{t['kind']}` cannot go on the serial link")
+
+    for f in fields:
+        walk(f["name"], f["type"])
+    return out
+
+
+def scalar_bytes(t: dict, value) -> bytes:
+    """A program-level value (a real for fixed point, an enum's name or number) as wire bytes."""
+    import numpy as np
+    k = t["kind"]
+    if k == "bool":
+        if value not in (0, 1, True, False):
+            raise ProtocolError(f"a bool is 0 or 1, not {value!r}")
+        return bytes([int(value)])
+    if k == "enum" and isinstance(value, str):
+        if value not in t["values"]:
+            raise ProtocolError(f"enum {t.get('name')} has no value {value!r}")
+        value = t["values"][value]
+    if k == "fixed":
+        value = round(float(value) * 2 ** t["frac_bits"])
+    dt = wire_dtype(t)
+    if dt.kind in "iu":
+        info = np.iinfo(dt)
+        if not info.min <= int(value) <= info.max:
+            raise ProtocolError(f"{value!r} does not fit {t.get('name', k)}")
+    return np.array([value], dtype=dt).tobytes()
+
+
 def wire_dtype(t_or_fields):
     """The numpy dtype of a type's (or a field list's) wire bytes: packed, little-endian."""
     import numpy as np
@@ -216,6 +272,10 @@ class Layout:
     def of(cls, section: dict) -> "Layout":
         runs = runs_of(section["fields"])
         return cls(section, runs, sum(r.size * r.count for r in runs))
+
+    @property
+    def scalars(self) -> list:
+        return scalars_of(self.section["fields"])
 
     def dtype(self):
         return wire_dtype(self.section["fields"])
@@ -301,3 +361,74 @@ class Program:
         if rec is None:
             return None
         return payload[0] | (payload[1] << 8), payload[2], rec
+
+
+# --- COMMAND: overrides of sensor scalars ----------------------------------------------------------
+
+def command_payload(prog: Program, values: dict, clear: bool = True) -> bytes:
+    """A COMMAND payload: {scalar name: program-level value, or None to drop that override}."""
+    index = {sc.name: (i, sc) for i, sc in enumerate(prog.sensors.scalars)}
+    out = bytearray([CMD_CLEAR if clear else 0])
+    for name, v in values.items():
+        if name not in index:
+            raise ProtocolError(f"the program has no sensor scalar `{name}` (have {', '.join(index)})")
+        i, sc = index[name]
+        b = b"" if v is None else scalar_bytes(sc.type, v)
+        out += i.to_bytes(2, "little") + bytes([len(b)]) + b
+    return bytes(out)
+
+
+class Overrides:
+    """The receiving end's overrides, as the C firmware keeps them: per scalar index, wire bytes."""
+
+    def __init__(self, prog: Program):
+        self.prog = prog
+        self.scalars = prog.sensors.scalars
+        self.values = {}
+
+    def check(self, payload: bytes):
+        """None when the payload is good, else the counter it goes to (length, field, value)."""
+        if len(payload) < 1:
+            return "length"
+        at = 1
+        while at < len(payload):
+            if len(payload) - at < CMD_ENTRY:
+                return "length"
+            i, n = payload[at] | (payload[at + 1] << 8), payload[at + 2]
+            if i >= len(self.scalars) or (n and n != self.scalars[i].size):
+                return "field"
+            at += CMD_ENTRY
+            if len(payload) - at < n:
+                return "length"
+            if n and self.scalars[i].type["kind"] == "bool" and payload[at] > 1:
+                return "value"
+            at += n
+        return None
+
+    def apply(self, payload: bytes) -> None:
+        if payload[0] & CMD_CLEAR:
+            self.values = {}
+        at = 1
+        while at + CMD_ENTRY <= len(payload):
+            i, n = payload[at] | (payload[at + 1] << 8), payload[at + 2]
+            at += CMD_ENTRY
+            if n:
+                self.values[i] = bytes(payload[at:at + n])
+            else:
+                self.values.pop(i, None)
+            at += n
+
+    def wire(self, sensors: bytes) -> bytes:
+        """A sensors payload with the overrides put in."""
+        out, at = bytearray(sensors), 0
+        for i, sc in enumerate(self.scalars):
+            if i in self.values:
+                out[at:at + sc.size] = self.values[i]
+            at += sc.size
+        return bytes(out)
+
+    def mask(self) -> bytes:
+        m = bytearray(max(1, (len(self.scalars) + 7) // 8))
+        for i in self.values:
+            m[i // 8] |= 1 << (i % 8)
+        return bytes(m)

@@ -30,6 +30,37 @@ def runs_c(name: str, ctype: str, layout) -> list:
     return lines
 
 
+def kind_code(t: dict) -> tuple:
+    """(kind letter, fraction bits) of a scalar, for a host parsing `name=value`."""
+    k = t["kind"]
+    if k == "bool":
+        return "b", 0
+    if k == "float":
+        return "f", 0
+    if k == "int":
+        return ("i" if t["signed"] else "u"), 0
+    if k == "fixed":
+        return ("q" if t["storage"][0] == "i" else "Q"), t["frac_bits"]
+    return "u", 0        # enum: its number
+
+
+def names_c(layout) -> list:
+    sc = layout.scalars
+    lines = ["/* each sensor scalar's name, in wire order (its COMMAND index), for a host's `--command NAME=VALUE`:",
+             " * kind i/u integer (an enum: its number), b bool, f float, q/Q fixed point (signed/unsigned",
+             " * storage) with frac fraction bits */",
+             "#ifdef BL_PROG_WANT_NAMES",
+             "typedef struct bl_prog_scalar_name { const char *name; char kind; uint8_t frac; } bl_prog_scalar_name;",
+             "static const bl_prog_scalar_name bl_prog_sensor_names[] = {"]
+    if not sc:
+        lines.append('    {"", 0, 0}')
+    for s_ in sc:
+        k, frac = kind_code(s_.type)
+        lines.append(f'    {{"{s_.name}", \'{k}\', {frac}}},')
+    lines += ["};", "#endif"]
+    return lines
+
+
 def generate(manifest: dict, header: str, source: str = "") -> str:
     prog = Program.of(manifest)
     c = manifest["c"]
@@ -51,6 +82,9 @@ def generate(manifest: dict, header: str, source: str = "") -> str:
            f"#define BL_PROG_ACT_PAYLOAD {ACT_PREFIX + prog.actuators.wire_size}u",
            "/* the longest decoded frame either way, header and CRC included */",
            f"#define BL_PROG_MAX_FRAME {prog.max_frame}u",
+           "/* the sensors' scalars (COMMAND indices 0 .. this - 1), and the bytes of a mask of one bit each */",
+           f"#define BL_PROG_SENSOR_SCALARS {len(prog.sensors.scalars)}u",
+           f"#define BL_PROG_SENSOR_MASK_BYTES {max(1, (len(prog.sensors.scalars) + 7) // 8)}u",
            f'#define BL_PROG_LAYOUT_HASH_HEX "{manifest["layout_hash"]}"', "",
            "static const uint8_t bl_prog_layout_hash[32] = {"]
     h = list(prog.hash)
@@ -66,6 +100,8 @@ def generate(manifest: dict, header: str, source: str = "") -> str:
     out += runs_c("sensors", c["sensors"], prog.sensors)
     out.append("")
     out += runs_c("actuators", c["actuators"], prog.actuators)
+    out.append("")
+    out += names_c(prog.sensors)
     out += ["", "#endif", ""]
     return "\n".join(out)
 

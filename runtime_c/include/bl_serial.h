@@ -17,6 +17,7 @@
 #define BL_SER_HELLO 0x01u       /* either way: protocol version, sizes, tick rate, layout hash */
 #define BL_SER_SENSORS 0x02u     /* robot -> controller: one tick's sensor readings */
 #define BL_SER_ACTUATORS 0x03u   /* controller -> robot: ack, flags, one tick's actuator values */
+#define BL_SER_COMMAND 0x04u     /* controller -> on-board robot: overrides of sensor scalars (below) */
 
 #define BL_SER_HEADER 3u         /* type u8, seq u16 */
 #define BL_SER_CRC 2u            /* CRC-16/CCITT-FALSE of header + payload, little-endian */
@@ -24,7 +25,15 @@
 #define BL_SER_ACT_PREFIX 3u     /* ack u16, flags u8, then the actuators' wire bytes */
 #define BL_SER_FLAG_SAFE 0x01u   /* these actuator values are the program's safe posture */
 #define BL_SER_ROLE_CONTROLLER 0u
-#define BL_SER_ROLE_ROBOT 1u
+#define BL_SER_ROLE_ROBOT 1u      /* sends SENSORS, obeys ACTUATORS (the relay firmware, the pty robot) */
+#define BL_SER_ROLE_ONBOARD 2u    /* runs the program itself: takes COMMAND, sends ACTUATORS as telemetry */
+
+/* COMMAND payload: flags u8 (BL_SER_CMD_CLEAR: drop every override first), then entries of
+ * index u16 (the scalar's place in the sensors' wire layout, from 0), size u8 (0: drop this
+ * override; else the scalar's wire size) and `size` value bytes, little-endian. A frame is
+ * used whole or not at all. */
+#define BL_SER_CMD_CLEAR 0x01u
+#define BL_SER_CMD_ENTRY 3u       /* index u16, size u8; the value follows */
 
 /* Bytes on the wire for a decoded frame of n bytes: COBS adds one per 254, plus the 0 delimiter. */
 #define BL_SER_ENCODED_MAX(n) ((n) + (n) / 254u + 2u)
@@ -58,6 +67,7 @@ typedef struct bl_ser_counters {
     uint32_t gap;       /* frames missing between two used ones (sum of the gaps) */
     uint32_t value;     /* a bool field that is neither 0 nor 1 */
     uint32_t hello;     /* a hello from a different program or protocol version */
+    uint32_t field;     /* a COMMAND entry for no scalar of the layout, or of another size */
 } bl_ser_counters;
 
 /* A decoded good frame; payload points into the receiver's buffer until its next byte. */
@@ -108,5 +118,23 @@ void bl_ser_hello_pack(uint8_t *dst, uint8_t role, uint16_t tick_hz, uint16_t se
                        uint16_t actuators_wire, const uint8_t hash[32]);
 int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, uint16_t sensors_wire,
                        uint16_t actuators_wire, const uint8_t hash[32]);
+
+/* The number of scalars a layout carries (the COMMAND's indices are 0 .. this - 1). */
+uint16_t bl_ser_scalars(const bl_ser_layout *l);
+/* Scalar `index` of a layout: its offset in the C struct, size and flags; -1 when there is none. */
+int bl_ser_scalar(const bl_ser_layout *l, uint16_t index, uint16_t *offset, uint8_t *size, uint8_t *flags);
+/* Checks a COMMAND payload against a layout: 0 when every entry names a scalar with its size and a
+ * valid value; else -1, counted once in c (length: cut short; field: no such index, or another
+ * size; value: a bool neither 0 nor 1). */
+int bl_ser_command_check(const bl_ser_layout *l, const uint8_t *payload, uint16_t len, bl_ser_counters *c);
+/* Applies a checked COMMAND payload to the overrides: `values`, a struct of the layout's type,
+ * holds each overridden scalar's value and `mask` one bit a scalar (bit i % 8 of byte i / 8). */
+void bl_ser_command_apply(const bl_ser_layout *l, const uint8_t *payload, uint16_t len, void *values,
+                          uint8_t *mask);
+/* Copies every overridden scalar from `values` into `dst` (a struct of the same type). */
+void bl_ser_override(const bl_ser_layout *l, const void *values, const uint8_t *mask, void *dst);
+/* One COMMAND entry for scalar `index`, its value taken from `values` (or a clear when values is
+ * NULL), into dst (BL_SER_CMD_ENTRY + 8 bytes at most). Returns its length, 0 when there is no such scalar. */
+size_t bl_ser_command_entry(const bl_ser_layout *l, uint16_t index, const void *values, uint8_t *dst);
 
 #endif

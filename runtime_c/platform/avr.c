@@ -8,7 +8,9 @@
  *   recorded sequence, or a simulator). While frames keep coming (any good frame in the last
  *   LISTEN_TICKS ticks) the firmware does not tick on its own, and it starts out listening.
  * After every tick it drives the servos and sends an ACTUATORS frame (telemetry; ack = the
- * sensor frame's seq, or its own tick count). A HELLO is answered with this build's hello.
+ * sensor frame's seq, or its own tick count). A HELLO is answered with this build's hello (role
+ * on board). A COMMAND frame overrides single sensor scalars (the HAL's reading, or a SENSORS
+ * frame's) until it or another clears them: how a host sets cmd_speed and the like.
  * GPIOR0 is 1 while the program ticks, so a simulator can count a tick's cycles exactly.
  * (avr_relay.c is the other firmware: the program runs on a PC, the board relays.)
  */
@@ -17,21 +19,24 @@
 
 #include "avr_hal.h"
 
-/* a tick of silence after the last good frame, before the firmware ticks on its own: 0.5 s */
+/* ticks without a good SENSORS frame, before the firmware ticks on its own: 0.5 s */
 #define LISTEN_TICKS (BL_PROG_TICK_HZ / 2u + 1u)
 #define ENC_MAX BL_SER_ENCODED_MAX(BL_PROG_MAX_FRAME)
 
 static BL_PROG_STATE st;
-static BL_PROG_SENSORS sens;
+static BL_PROG_SENSORS sens;      /* the readings: the HAL's, or the last SENSORS frame's */
+static BL_PROG_SENSORS tick_in;   /* what the program reads: the readings, overridden */
 static BL_PROG_ACTUATORS act;
 static bl_ser_rx rx;
 static bl_ser_counters cnt;
 static uint8_t rxbuf[ENC_MAX];
 static uint8_t scratch[BL_PROG_MAX_FRAME];
 static uint8_t enc[ENC_MAX];
-static uint16_t tx_seq, own_ticks, sens_last;
-static uint8_t sens_have;
-static uint16_t quiet = 0;    /* ticks since the last good frame; starts listening */
+static uint16_t tx_seq, own_ticks, sens_last, cmd_last;
+static uint8_t sens_have, cmd_have;
+static uint16_t quiet = 0;    /* ticks since the last good SENSORS frame; starts listening */
+static BL_PROG_SENSORS ovr;   /* the COMMAND overrides: values, and one bit a sensor scalar */
+static uint8_t ovr_mask[BL_PROG_SENSOR_MASK_BYTES];
 
 static void send(uint8_t type, uint16_t seq, const uint8_t *payload, uint16_t n)
 {
@@ -41,8 +46,10 @@ static void send(uint8_t type, uint16_t seq, const uint8_t *payload, uint16_t n)
 static void tick(uint16_t ack)
 {
     static uint8_t p[BL_PROG_ACT_PAYLOAD];
+    tick_in = sens;
+    bl_ser_override(&bl_prog_sensors_layout, &ovr, ovr_mask, &tick_in);
     GPIOR0 = 1;
-    BL_PROG_TICK(&st, &sens, &act);
+    BL_PROG_TICK(&st, &tick_in, &act);
     GPIOR0 = 0;
     bl_hal_servos(&act);
     p[0] = (uint8_t)(ack & 0xFFu);
@@ -54,14 +61,13 @@ static void tick(uint16_t ack)
 
 static void on_frame(const bl_ser_frame *f)
 {
-    quiet = 0;
     if (f->type == BL_SER_HELLO) {
         static uint8_t p[BL_SER_HELLO_SIZE];
         if (bl_ser_hello_check(f->payload, f->len, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
                                (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash) != 0)
             cnt.hello++;
-        sens_have = 0;     /* a new session numbers its frames from anew */
-        bl_ser_hello_pack(p, BL_SER_ROLE_ROBOT, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
+        sens_have = cmd_have = 0;     /* a new session numbers its frames from anew */
+        bl_ser_hello_pack(p, BL_SER_ROLE_ONBOARD, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
                           (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash);
         send(BL_SER_HELLO, tx_seq++, p, (uint16_t)sizeof p);
     } else if (f->type == BL_SER_SENSORS) {
@@ -70,8 +76,13 @@ static void on_frame(const bl_ser_frame *f)
         } else if (bl_ser_unpack(&bl_prog_sensors_layout, f->payload, &sens) != 0) {
             cnt.value++;
         } else if (bl_ser_seq_accept(&sens_last, &sens_have, f->seq, &cnt)) {
+            quiet = 0;
             tick(f->seq);
         }
+    } else if (f->type == BL_SER_COMMAND) {
+        if (bl_ser_command_check(&bl_prog_sensors_layout, f->payload, f->len, &cnt) == 0
+            && bl_ser_seq_accept(&cmd_last, &cmd_have, f->seq, &cnt))
+            bl_ser_command_apply(&bl_prog_sensors_layout, f->payload, f->len, &ovr, ovr_mask);
     } else {
         cnt.type++;
     }

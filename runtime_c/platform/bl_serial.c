@@ -272,3 +272,119 @@ int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, u
         if (payload[8 + i] != hash[i]) return -1;
     return 0;
 }
+
+/* ---- COMMAND: overrides of single scalars --------------------------------------------------- */
+
+uint16_t bl_ser_scalars(const bl_ser_layout *l)
+{
+    uint16_t i, n = 0;
+    for (i = 0; i < l->nfields; i++) n = (uint16_t)(n + l->fields[i].count);
+    return n;
+}
+
+int bl_ser_scalar(const bl_ser_layout *l, uint16_t index, uint16_t *offset, uint8_t *size, uint8_t *flags)
+{
+    uint16_t i;
+    for (i = 0; i < l->nfields; i++) {
+        const bl_ser_field *f = &l->fields[i];
+        if (index < f->count) {
+            *offset = (uint16_t)(f->offset + index * f->size);
+            *size = f->size;
+            *flags = f->flags;
+            return 0;
+        }
+        index = (uint16_t)(index - f->count);
+    }
+    return -1;
+}
+
+int bl_ser_command_check(const bl_ser_layout *l, const uint8_t *payload, uint16_t len, bl_ser_counters *c)
+{
+    uint16_t at = 1, off;
+    uint8_t size, flags;
+    if (len < 1u) {
+        c->length++;
+        return -1;
+    }
+    while (at < len) {
+        uint16_t index;
+        uint8_t n;
+        if (len - at < (uint16_t)BL_SER_CMD_ENTRY) {
+            c->length++;
+            return -1;
+        }
+        index = get_u16(payload + at);
+        n = payload[at + 2u];
+        if (bl_ser_scalar(l, index, &off, &size, &flags) != 0 || (n != 0 && n != size)) {
+            c->field++;
+            return -1;
+        }
+        at = (uint16_t)(at + BL_SER_CMD_ENTRY);
+        if (len - at < n) {
+            c->length++;
+            return -1;
+        }
+        if (n && (flags & BL_SER_F_BOOL) && payload[at] > 1u) {
+            c->value++;
+            return -1;
+        }
+        at = (uint16_t)(at + n);
+    }
+    return 0;
+}
+
+void bl_ser_command_apply(const bl_ser_layout *l, const uint8_t *payload, uint16_t len, void *values,
+                          uint8_t *mask)
+{
+    uint16_t at = 1, off;
+    uint8_t size, flags;
+    if (payload[0] & BL_SER_CMD_CLEAR) {
+        uint16_t k, n = (uint16_t)((bl_ser_scalars(l) + 7u) / 8u);
+        for (k = 0; k < n; k++) mask[k] = 0;
+    }
+    while (at + BL_SER_CMD_ENTRY <= len) {
+        uint16_t index = get_u16(payload + at);
+        uint8_t n = payload[at + 2u];
+        at = (uint16_t)(at + BL_SER_CMD_ENTRY);
+        if (bl_ser_scalar(l, index, &off, &size, &flags) != 0) return;    /* unchecked input */
+        if (n == 0) {
+            mask[index / 8u] &= (uint8_t)~(1u << (index % 8u));
+        } else {
+            get_le((uint8_t *)values + off, payload + at, size);
+            mask[index / 8u] |= (uint8_t)(1u << (index % 8u));
+        }
+        at = (uint16_t)(at + n);
+    }
+}
+
+void bl_ser_override(const bl_ser_layout *l, const void *values, const uint8_t *mask, void *dst)
+{
+    const uint8_t *src = (const uint8_t *)values;
+    uint8_t *d = (uint8_t *)dst;
+    uint16_t i, index = 0;
+    uint8_t j;
+    for (i = 0; i < l->nfields; i++) {
+        const bl_ser_field *f = &l->fields[i];
+        for (j = 0; j < f->count; j++, index++) {
+            if (mask[index / 8u] & (1u << (index % 8u))) {
+                size_t o = f->offset + (size_t)j * f->size;
+                copy_bytes(d + o, src + o, f->size);
+            }
+        }
+    }
+}
+
+size_t bl_ser_command_entry(const bl_ser_layout *l, uint16_t index, const void *values, uint8_t *dst)
+{
+    uint16_t off;
+    uint8_t size, flags;
+    if (bl_ser_scalar(l, index, &off, &size, &flags) != 0) return 0;
+    put_u16(dst, index);
+    if (!values) {
+        dst[2] = 0;
+        return BL_SER_CMD_ENTRY;
+    }
+    dst[2] = size;
+    put_le(dst + BL_SER_CMD_ENTRY, (const uint8_t *)values + off, size);
+    return BL_SER_CMD_ENTRY + size;
+}

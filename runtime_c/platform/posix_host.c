@@ -2,7 +2,10 @@
  *
  * Built with the program's generated C and its bl_serial_layout.h (tools/gen_serial_layout.py);
  * see docs/serial-protocol.md. One exchange a tick on CLOCK_MONOTONIC: read every byte that
- * came, tick on the newest good sensor frame, send one actuator frame.
+ * came, tick on the newest good sensor frame, send one actuator frame. `--command NAME=VALUE`
+ * overrides a sensor scalar: here, before each tick, when the robot relays (role robot); with a
+ * robot that runs the program on board (role on board) in COMMAND frames instead, and then this
+ * host does not tick: it reads the robot's telemetry.
  */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE
@@ -19,6 +22,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#define BL_PROG_WANT_NAMES
 #include "bl_serial_layout.h"
 
 #define ENC_MAX BL_SER_ENCODED_MAX(BL_PROG_MAX_FRAME)
@@ -61,10 +65,17 @@ static void usage(FILE *to)
             "  --hello-ms N      wait at most N ms for the robot's hello (default 3000)\n"
             "  --ticks N         stop after N ticks (default 0: until SIGINT or SIGTERM)\n"
             "  --trace FILE      log every frame sent and received, one line each, for replay\n"
+            "  --command N=V     the program reads V for sensor scalar N (e.g. cmd_speed=50, whisker[1]=1;\n"
+            "                    a fixed-point value as a real, an enum as its number); N= drops it again.\n"
+            "                    Applied here before each tick when the robot relays; sent to the robot\n"
+            "                    in COMMAND frames when it runs the program on board\n"
+            "  --commands-stdin  read more of them from stdin, one line at a time (`clear` drops all)\n"
+            "  --command-ms N    on board: send the commands every N ms, and at once on a change (default 100)\n"
             "  --quiet           no progress messages, only errors and the final counters\n"
             "  --help            this text\n"
             "\n"
-            "SIGUSR1 prints the fault counters; SIGINT/SIGTERM send the safe posture, then exit.\n"
+            "SIGUSR1 prints the fault counters; SIGINT/SIGTERM send the safe posture (on board: drop the\n"
+            "commands), then exit.\n"
             "Exit status: 0 done, 2 usage, 3 device error, 4 no hello, 5 the robot runs another program.\n",
             BL_PROG_NAME, (unsigned)BL_PROG_TICK_HZ);
 }
@@ -180,11 +191,11 @@ static void print_counters(const host *h, FILE *to)
     const bl_ser_counters *c = &h->c;
     fprintf(to,
             "blc-host: ticks %lu stale %lu late %lu safe %lu skipped %lu write_errors %lu | frames %lu cobs %lu "
-            "crc %lu length %lu overrun %lu type %lu dup %lu order %lu gap %lu value %lu hello %lu\n",
+            "crc %lu length %lu overrun %lu type %lu dup %lu order %lu gap %lu value %lu hello %lu field %lu\n",
             h->ticks, h->stale, h->late, h->safe_entries, h->skipped, h->write_errors, (unsigned long)c->frames,
             (unsigned long)c->cobs, (unsigned long)c->crc, (unsigned long)c->length, (unsigned long)c->overrun,
             (unsigned long)c->type, (unsigned long)c->dup, (unsigned long)c->order, (unsigned long)c->gap,
-            (unsigned long)c->value, (unsigned long)c->hello);
+            (unsigned long)c->value, (unsigned long)c->hello, (unsigned long)c->field);
     fflush(to);
 }
 
@@ -213,6 +224,7 @@ static int drain(host *h, frame_fn fn, void *user)
 
 typedef struct hello_state {
     int got;        /* 1 matching hello, -1 mismatching */
+    int role;       /* the robot's, from its hello */
     char hash[65];
 } hello_state;
 
@@ -220,10 +232,13 @@ static void on_tick_frame(host *h, const bl_ser_frame *f, void *user);
 
 /* Before the handshake only a hello counts; after it, frames that came in the same read as
  * the hello (the robot's first reading) go to the tick loop. */
+typedef struct telemetry telemetry;
 typedef struct link_state {
     hello_state hs;
     void *tick_input;
+    telemetry *tm;      /* on board */
 } link_state;
+static void on_telemetry(host *h, const bl_ser_frame *f, void *user);
 
 static void on_hello_frame(host *h, const bl_ser_frame *f, hello_state *hs)
 {
@@ -231,6 +246,7 @@ static void on_hello_frame(host *h, const bl_ser_frame *f, hello_state *hs)
     if (bl_ser_hello_check(f->payload, f->len, (uint16_t)BL_PROG_TICK_HZ, (uint16_t)BL_PROG_SENSORS_WIRE,
                            (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash) == 0) {
         hs->got = 1;
+        hs->role = f->payload[1];
         return;
     }
     h->c.hello++;
@@ -276,8 +292,183 @@ static void on_tick_frame(host *h, const bl_ser_frame *f, void *user)
 static void on_frame(host *h, const bl_ser_frame *f, void *user)
 {
     link_state *ls = (link_state *)user;
-    if (ls->hs.got == 1) on_tick_frame(h, f, ls->tick_input);
-    else on_hello_frame(h, f, &ls->hs);
+    if (ls->hs.got != 1) on_hello_frame(h, f, &ls->hs);
+    else if (ls->hs.role == BL_SER_ROLE_ONBOARD) on_telemetry(h, f, user);
+    else on_tick_frame(h, f, ls->tick_input);
+}
+
+/* ---- commands: overrides of sensor scalars --------------------------------------------------- */
+
+typedef struct overrides {
+    BL_PROG_SENSORS values;
+    uint8_t mask[BL_PROG_SENSOR_MASK_BYTES];
+    int changed;
+} overrides;
+
+static int store_scalar(uint8_t *dst, char kind, uint8_t frac, uint8_t size, const char *text)
+{
+    char *end;
+    if (kind == 'f' || kind == 'q' || kind == 'Q') {
+        double v = strtod(text, &end);
+        if (end == text || *end) return -1;
+        if (kind == 'f') {
+            if (size == 4) {
+                float x = (float)v;
+                memcpy(dst, &x, 4);
+            } else {
+                memcpy(dst, &v, 8);
+            }
+            return 0;
+        } else {
+            double scaled = v * (double)(1ull << frac), lim = (double)(1ull << (8 * size - (kind == 'q')));
+            long long r = scaled >= 0 ? (long long)(scaled + 0.5) : -(long long)(-scaled + 0.5);
+            if (kind == 'q' ? (scaled < -lim - 0.5 || scaled > lim - 0.5) : (scaled < -0.5 || scaled > lim - 0.5))
+                return -1;
+            if (size == 1) { int8_t x = (int8_t)r; memcpy(dst, &x, 1); }
+            else if (size == 2) { int16_t x = (int16_t)r; memcpy(dst, &x, 2); }
+            else if (size == 4) { int32_t x = (int32_t)r; memcpy(dst, &x, 4); }
+            else { int64_t x = (int64_t)r; memcpy(dst, &x, 8); }
+            return 0;
+        }
+    }
+    if (kind == 'b') {
+        uint8_t x;
+        if (!strcmp(text, "1") || !strcmp(text, "true")) x = 1;
+        else if (!strcmp(text, "0") || !strcmp(text, "false")) x = 0;
+        else return -1;
+        memcpy(dst, &x, 1);
+        return 0;
+    }
+    errno = 0;
+    if (kind == 'i') {
+        long long v = strtoll(text, &end, 0), lo = size == 8 ? INT64_MIN : -(1ll << (8 * size - 1)),
+                  hi = size == 8 ? INT64_MAX : (1ll << (8 * size - 1)) - 1;
+        if (end == text || *end || errno || v < lo || v > hi) return -1;
+        if (size == 1) { int8_t x = (int8_t)v; memcpy(dst, &x, 1); }
+        else if (size == 2) { int16_t x = (int16_t)v; memcpy(dst, &x, 2); }
+        else if (size == 4) { int32_t x = (int32_t)v; memcpy(dst, &x, 4); }
+        else { int64_t x = (int64_t)v; memcpy(dst, &x, 8); }
+    } else {
+        unsigned long long v = strtoull(text, &end, 0), hi = size == 8 ? UINT64_MAX : (1ull << (8 * size)) - 1;
+        if (end == text || *end || errno || text[0] == '-' || v > hi) return -1;
+        if (size == 1) { uint8_t x = (uint8_t)v; memcpy(dst, &x, 1); }
+        else if (size == 2) { uint16_t x = (uint16_t)v; memcpy(dst, &x, 2); }
+        else if (size == 4) { uint32_t x = (uint32_t)v; memcpy(dst, &x, 4); }
+        else { uint64_t x = (uint64_t)v; memcpy(dst, &x, 8); }
+    }
+    return 0;
+}
+
+/* `NAME=VALUE` (or `NAME=`: drop it, `clear`: drop all) into o; 0, or -1 with a message. */
+static int set_command(overrides *o, const char *text, const char *from)
+{
+    const char *eq = strchr(text, '=');
+    uint16_t i, off;
+    uint8_t size, flags;
+    if (!strcmp(text, "clear")) {
+        memset(o->mask, 0, sizeof o->mask);
+        o->changed = 1;
+        return 0;
+    }
+    if (!eq) {
+        fprintf(stderr, "error: %s: `%s` is not NAME=VALUE\n", from, text);
+        return -1;
+    }
+    for (i = 0; i < BL_PROG_SENSOR_SCALARS; i++)
+        if (strlen(bl_prog_sensor_names[i].name) == (size_t)(eq - text)
+            && !strncmp(bl_prog_sensor_names[i].name, text, (size_t)(eq - text)))
+            break;
+    if (i == BL_PROG_SENSOR_SCALARS || bl_ser_scalar(&bl_prog_sensors_layout, i, &off, &size, &flags) != 0) {
+        fprintf(stderr, "error: %s: program %s has no sensor `%.*s` (a scalar: cmd_speed, force_beta[2], ...)\n",
+                from, BL_PROG_NAME, (int)(eq - text), text);
+        return -1;
+    }
+    if (!eq[1]) {
+        o->mask[i / 8u] &= (uint8_t)~(1u << (i % 8u));
+    } else {
+        if (store_scalar((uint8_t *)&o->values + off, bl_prog_sensor_names[i].kind, bl_prog_sensor_names[i].frac,
+                         size, eq + 1) != 0) {
+            fprintf(stderr, "error: %s: `%s` is not a value of sensor %s\n", from, eq + 1, bl_prog_sensor_names[i].name);
+            return -1;
+        }
+        o->mask[i / 8u] |= (uint8_t)(1u << (i % 8u));
+    }
+    o->changed = 1;
+    return 0;
+}
+
+/* Lines from stdin (non-blocking): each word NAME=VALUE, NAME= or clear. Returns -1 at end of input. */
+static int read_commands(overrides *o, int fd)
+{
+    static char line[512];
+    static size_t n;
+    char buf[256];
+    ssize_t r = read(fd, buf, sizeof buf), k;
+    if (r == 0) return -1;
+    if (r < 0) return 0;
+    for (k = 0; k < r; k++) {
+        if (buf[k] != '\n' && n + 1 < sizeof line) {
+            line[n++] = buf[k];
+            continue;
+        }
+        if (buf[k] == '\n') {
+            char *w, *save = NULL;
+            line[n] = 0;
+            for (w = strtok_r(line, " \t\r,", &save); w; w = strtok_r(NULL, " \t\r,", &save))
+                (void)set_command(o, w, "stdin");
+            n = 0;
+        }
+    }
+    return 0;
+}
+
+/* The whole set in COMMAND frames: the first drops what was there, the rest add to it. */
+static void send_commands(host *h, const overrides *o, int clear_only)
+{
+    uint8_t p[BL_PROG_MAX_FRAME - BL_SER_HEADER - BL_SER_CRC];
+    size_t n = 1;
+    uint16_t i;
+    p[0] = BL_SER_CMD_CLEAR;
+    for (i = 0; i < BL_PROG_SENSOR_SCALARS && !clear_only; i++) {
+        if (!(o->mask[i / 8u] & (1u << (i % 8u)))) continue;
+        if (n + BL_SER_CMD_ENTRY + 8 > sizeof p) {
+            send_frame(h, BL_SER_COMMAND, p, n);
+            p[0] = 0;
+            n = 1;
+        }
+        n += bl_ser_command_entry(&bl_prog_sensors_layout, i, &o->values, p + n);
+    }
+    send_frame(h, BL_SER_COMMAND, p, n);
+}
+
+/* On board: the robot's ACTUATORS frames are telemetry of its own ticks. */
+struct telemetry {
+    uint16_t last_seq;
+    uint8_t have_seq;
+    int fresh;
+};
+
+static void on_telemetry(host *h, const bl_ser_frame *f, void *user)
+{
+    link_state *ls = (link_state *)user;
+    telemetry *tm = ls->tm;
+    BL_PROG_ACTUATORS a;
+    if (f->type == BL_SER_HELLO) return;
+    if (f->type != BL_SER_ACTUATORS) {
+        h->c.type++;
+        return;
+    }
+    if (f->len != BL_PROG_ACT_PAYLOAD) {
+        h->c.length++;
+        return;
+    }
+    if (bl_ser_unpack(&bl_prog_actuators_layout, f->payload + BL_SER_ACT_PREFIX, &a) != 0) {
+        h->c.value++;
+        return;
+    }
+    if (!bl_ser_seq_accept(&tm->last_seq, &tm->have_seq, f->seq, &h->c)) return;
+    tm->fresh++;
+    h->ticks++;        /* on board, a tick is one the robot reported */
 }
 
 static void sleep_until(int64_t t)
@@ -289,16 +480,79 @@ static void sleep_until(int64_t t)
         if (stop_signal) return;
 }
 
+/* The robot runs the program itself: send the commands (every command_ms, and at once when
+ * they change), count its telemetry; any stop drops the commands (twice) before exit. */
+static int run_onboard(host *h, link_state *ls, telemetry *tm, overrides *o, const char *dev, int quiet,
+                       long max_ticks, long timeout_ms, long command_ms, int stdin_commands)
+{
+    int64_t period = 1000000000 / (int64_t)BL_PROG_TICK_HZ, next = now_ns(), last_good = next, last_sent = 0;
+    int silent = 0, seen = 0, k;
+    (void)tm;
+    if (!quiet)
+        fprintf(stderr, "blc-host: %s runs %s on board (layout %.16s...), %u Hz: sending commands, reading "
+                "telemetry\n", dev, BL_PROG_NAME, BL_PROG_LAYOUT_HASH_HEX, (unsigned)BL_PROG_TICK_HZ);
+    o->changed = 1;
+    while (!stop_signal && (max_ticks == 0 || (long)h->ticks < max_ticks)) {
+        int64_t t;
+        if (drain(h, on_frame, ls) < 0) {
+            fprintf(stderr, "error: %s: the device went away: %s\n", dev, strerror(errno));
+            return 3;
+        }
+        t = now_ns();
+        if (tm->fresh) {
+            if (silent && !quiet) fprintf(stderr, "blc-host: telemetry is back\n");
+            silent = 0;
+            seen = 1;
+            last_good = t;
+        } else {
+            h->stale++;
+            /* (the robot starts ticking on its own 0.5 s after its last SENSORS frame: no warning before) */
+            if (seen && !silent && (t - last_good) / 1000000 >= timeout_ms) {
+                silent = 1;
+                h->safe_entries++;
+                if (!quiet)
+                    fprintf(stderr, "blc-host: no telemetry for %ld ms\n", (long)((t - last_good) / 1000000));
+            }
+        }
+        tm->fresh = 0;
+        if (stdin_commands && read_commands(o, 0) < 0) stdin_commands = 0;
+        if (o->changed || (t - last_sent) / 1000000 >= command_ms) {
+            send_commands(h, o, 0);
+            o->changed = 0;
+            last_sent = t;
+        }
+        if (report_request) {
+            report_request = 0;
+            print_counters(h, stderr);
+        }
+        next += period;
+        t = now_ns();
+        if (t > next) {
+            h->late++;
+            if (t - next > period) next = t;
+        }
+        sleep_until(next);
+    }
+    for (k = 0; k < 2; k++) send_commands(h, o, 1);
+    tcdrain(h->fd);
+    if (!quiet)
+        fprintf(stderr, "blc-host: %s: dropped the commands; stopping\n",
+                stop_signal == SIGINT ? "SIGINT" : stop_signal == SIGTERM ? "SIGTERM" : "done");
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static host h;
     static BL_PROG_STATE st;
     static tick_input in;
+    static overrides ovr;
+    static telemetry tm;
     BL_PROG_ACTUATORS act, safe_act;
 
     const char *dev = NULL, *trace_path = NULL;
-    long baud = 115200, timeout_ms = 200, hello_ms = 3000, max_ticks = 0;
-    int quiet = 0, i, in_safe = 0, rc = 0;
+    long baud = 115200, timeout_ms = 200, hello_ms = 3000, max_ticks = 0, command_ms = 100;
+    int quiet = 0, i, in_safe = 0, rc = 0, stdin_commands = 0;
     int64_t period, next, last_good, t_hello, last_hello;
     speed_t speed;
     struct sigaction sa;
@@ -313,7 +567,18 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--quiet")) {
             quiet = 1;
             continue;
-        } else if (!strcmp(a, "--baud")) num = &baud;
+        } else if (!strcmp(a, "--commands-stdin")) {
+            stdin_commands = 1;
+            continue;
+        } else if (!strcmp(a, "--command")) {
+            if (++i >= argc) {
+                fprintf(stderr, "error: --command needs NAME=VALUE\n");
+                return 2;
+            }
+            if (set_command(&ovr, argv[i], "--command") != 0) return 2;
+            continue;
+        } else if (!strcmp(a, "--command-ms")) num = &command_ms;
+        else if (!strcmp(a, "--baud")) num = &baud;
         else if (!strcmp(a, "--timeout-ms")) num = &timeout_ms;
         else if (!strcmp(a, "--hello-ms")) num = &hello_ms;
         else if (!strcmp(a, "--ticks")) num = &max_ticks;
@@ -381,9 +646,12 @@ int main(int argc, char **argv)
     sigaction(SIGUSR1, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
 
+    if (stdin_commands) (void)fcntl(0, F_SETFL, fcntl(0, F_GETFL) | O_NONBLOCK);
     /* the handshake: hello every 100 ms until the robot's hello says it runs this layout */
     ls.hs.got = 0;
+    ls.hs.role = BL_SER_ROLE_ROBOT;
     ls.tick_input = &in;
+    ls.tm = &tm;
     t_hello = now_ns();
     last_hello = t_hello - 100000000;
     while (!ls.hs.got && !stop_signal) {
@@ -412,6 +680,10 @@ int main(int argc, char **argv)
         return 5;
     }
     if (stop_signal) goto stop;
+    if (ls.hs.role == BL_SER_ROLE_ONBOARD) {
+        rc = run_onboard(&h, &ls, &tm, &ovr, dev, quiet, max_ticks, timeout_ms, command_ms, stdin_commands);
+        goto done;
+    }
     if (!quiet)
         fprintf(stderr, "blc-host: %s runs %s (layout %.16s...), %u Hz\n", dev, BL_PROG_NAME,
                 BL_PROG_LAYOUT_HASH_HEX, (unsigned)BL_PROG_TICK_HZ);
@@ -433,7 +705,11 @@ int main(int argc, char **argv)
                         (long)((t - last_good) / 1000000));
             in_safe = 0;
             last_good = t;
-            BL_PROG_TICK(&st, &in.sensors, &act);
+            {
+                BL_PROG_SENSORS s = in.sensors;     /* the reading, with the commands put in */
+                bl_ser_override(&bl_prog_sensors_layout, &ovr.values, ovr.mask, &s);
+                BL_PROG_TICK(&st, &s, &act);
+            }
             h.ticks++;
         } else {
             h.stale++;
@@ -446,6 +722,7 @@ int main(int argc, char **argv)
             }
         }
         in.fresh = 0;
+        if (stdin_commands && read_commands(&ovr, 0) < 0) stdin_commands = 0;
         /* no new reading: the last command again (a lost actuator frame is repaired next tick) */
         if (in_safe) send_actuators(&h, in.last_seq, BL_SER_FLAG_SAFE, &safe_act);
         else send_actuators(&h, in.last_seq, 0, &act);
@@ -472,6 +749,7 @@ stop:
             fprintf(stderr, "blc-host: %s: sent the safe posture; stopping\n",
                     stop_signal == SIGINT ? "SIGINT" : stop_signal == SIGTERM ? "SIGTERM" : "done");
     }
+done:
     print_counters(&h, stderr);
     if (h.trace) fclose(h.trace);
     close(h.fd);

@@ -1,0 +1,128 @@
+"""COMMAND frames in simavr: blc-host sets command inputs of a program that runs on board.
+
+tests/firmware/programs/commanded.bl steers its servos by cmd_speed, cmd_turn, cmd_gait and the
+board's whiskers and force sensors. The on-board firmware ticks on its own, on the HAL's readings
+(ADC values put into simavr); blc-host's --command and a line on its stdin override some of them,
+its stop drops the overrides. Every telemetry frame must be, byte for byte, what the host build of
+the same generated C computes from the same readings with the same overrides.
+"""
+import os
+import subprocess
+import time
+
+import pytest
+
+from .test_firmware import ROOT, HostRef, fsim, tool, why
+
+pytestmark = pytest.mark.skipif(why is not None, reason=why or "")
+
+FREQ = 16000000
+WINDOW = 12 * FREQ // 1000      # a COMMAND reaches the program's next tick, or one within 12 ms
+ADC = {0: 700, 1: 512, 2: 300, 3: 1023, 4: 0, 5: 600, 6: 100, 7: 900}   # whisker 0 closed, 1 open
+PROGRAM = os.path.join(ROOT, "tests", "firmware", "programs", "commanded.bl")
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("command")
+    bt = tool("build_target")
+    elf = bt.build_firmware(PROGRAM, str(out / "fw"), "atmega328p")
+    host = bt.build_host(PROGRAM, str(out / "host"))
+    c_path, manifest = bt.generate_c(PROGRAM, str(out / "gen"))
+    from sim_harness import serial_proto as sp
+    return {"elf": elf, "host": host, "prog": sp.Program.of(manifest), "manifest": manifest, "c": c_path,
+            "runner": fsim.build_runner(str(out / "simavr"))}
+
+
+def test_commands_steer_the_program_on_board(built, tmp_path):
+    from sim_harness import serial_proto as sp
+    prog = built["prog"]
+    fw = fsim.PtyFirmware(built["runner"], built["elf"], str(tmp_path / "events.log"), seconds=60, adc=ADC)
+    trace = str(tmp_path / "trace.txt")
+    host = subprocess.Popen([built["host"], "--ticks", "250", "--command", "cmd_speed=50", "--command", "cmd_gait=2",
+                             "--commands-stdin", "--trace", trace, fw.path],
+                            stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    fsim.wait_lines(trace, 100, what="", timeout=30)     # telemetry coming (the trace: a line a frame)
+    host.stdin.write("cmd_speed=-30 cmd_turn=7 whisker[1]=1\n")     # whisker 1 reads open: override it
+    host.stdin.flush()
+    _o, err = host.communicate(timeout=60)
+    time.sleep(1.0)                                      # some ticks after the stop dropped the commands
+    log = fw.finish(stop=True)
+    assert host.returncode == 0, err
+    assert "runs commanded on board" in err and "dropped the commands" in err
+    words = [ln for ln in err.splitlines() if ln.startswith("blc-host: ticks")][-1].replace("|", "").split()[1:]
+    c = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+    assert c["ticks"] >= 250 and not any(c[k] for k in ("crc", "cobs", "length", "type", "value", "field"))
+
+    hello = [p for _c, t, _s, p in log.frames(log.tx) if t == sp.HELLO]
+    assert hello and hello[0][1] == sp.ROLE_ONBOARD
+    telemetry = [p for _c, t, _s, p in log.frames(log.tx) if t == sp.ACTUATORS]
+    ticks = [start for start, _n in log.ticks]
+    assert 0 <= len(ticks) - len(telemetry) <= 1      # (the stop may cut the last frame short)
+    ticks = ticks[:len(telemetry)]
+    assert len(telemetry) >= 250
+    assert [p[0] | (p[1] << 8) for p in telemetry] == list(range(len(telemetry)))    # its own tick count
+
+    # the overrides in force after each COMMAND frame, by cycle (the host resends the set every 100 ms)
+    ov = sp.Overrides(prog)
+    states, checked = [(0, b"")], sp.Overrides(prog)
+    for cyc, t, _seq, payload in log.frames(log.rx):
+        if t != sp.COMMAND:
+            continue
+        assert checked.check(payload) is None
+        ov.apply(payload)
+        key = ov.mask() + b"".join(ov.values[i] for i in sorted(ov.values))
+        if key != states[-1][1]:
+            states.append((cyc, key, dict(ov.values)))
+    assert len(states) == 4, states     # the first set, the stdin line, the stop's clear
+    states[0] = (0, b"", {})
+
+    hal = prog.sensors.zeros()
+    hal["force_beta"] = [(ADC[k] - 512) * 2 for k in range(6)]
+    hal["whisker"] = [1 if ADC[6 + k] < 512 else 0 for k in range(2)]
+    hal = prog.sensors.pack(hal)
+
+    def reading(values):
+        o = sp.Overrides(prog)
+        o.values = values
+        return prog.sensors.unpack(o.wire(hal))
+
+    ref = HostRef(built["c"], built["manifest"])
+
+    def run(k0, k1, values):
+        """Ticks k0..k1-1 on these overrides; True when every one matched the firmware's."""
+        r = reading(values)
+        for k in range(k0, k1):
+            if prog.actuators.pack(ref.tick(r)) != bytes(telemetry[k][sp.ACT_PREFIX:]):
+                return False
+        return True
+
+    # each change reaches one of the ticks just after its frame came: find which, exactly
+    k = 0
+    switches = []
+    for n, (cyc, _key, values) in enumerate(states):
+        if n + 1 < len(states):
+            nxt = states[n + 1][0]
+            first = next((i for i, t in enumerate(ticks) if t > nxt), None)
+            assert first is not None, f"no tick after change {n + 1}"
+            options = [i for i, t in enumerate(ticks) if nxt < t <= nxt + WINDOW] or [first]
+        else:
+            options = [len(ticks)]
+        ok = None
+        for j in options:
+            saved = ref.state.copy()
+            if run(k, j, values) and (n + 1 == len(states) or run(j, j + 1, states[n + 1][2])):
+                ref.state[:] = saved
+                ok = j
+                break
+            ref.state[:] = saved
+        assert ok is not None, f"change {n}: no tick in {options} matches the host build"
+        assert run(k, ok, values)
+        switches.append(ok)
+        k = ok
+    print(f"{len(telemetry)} telemetry frames equal the host build's; overrides changed at ticks {switches[:-1]}")
+    # the commands changed what the program did: beta[1] is 0 (its force sensor reads 512) + 100 *
+    # cmd_gait + 50 while whisker 1 reads closed
+    beta1 = [int(prog.actuators.unpack(bytes(p[sp.ACT_PREFIX:]))["beta"][1]) for p in telemetry]
+    s1, s2 = switches[1:3]
+    assert (beta1[s1 - 1], beta1[s2 - 1], beta1[-1]) == (200, 250, 0), switches
