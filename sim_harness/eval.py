@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 PROGRAM = "controllers/walk.bl"
-SEEDS = (0, 1, 2)
+SEEDS = (0, 1, 2, 3, 4, 5)   # the cliff and the steps swing with the seed: three were too few
 NOISE = 1.0          # the default sensor noise profile: the paper's "imperfect force sensors"
 _CTRL = None
 
@@ -258,8 +258,10 @@ def table(rows: list) -> str:
 
 
 def main(argv=None) -> int:
+    global PROGRAM
     ap = argparse.ArgumentParser(prog="python -m sim_harness.eval", description=__doc__)
     ap.add_argument("--out", default="out/eval.json")
+    ap.add_argument("--program", default=PROGRAM, help="the controller (default %(default)s)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--seeds", type=int, default=len(SEEDS), help="run seeds 0..N-1 (default %(default)s)")
     ap.add_argument("--only", action="append", default=[], metavar="JOB",
@@ -278,6 +280,7 @@ def main(argv=None) -> int:
         except ValueError:
             ap.error(f"--param {kv}: expected NAME=INTEGER")
     os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
+    PROGRAM = a.program
     _controller()                       # compile once, before the workers fork
     seeds = tuple(range(a.seeds))
     J = [j for j in jobs(seeds) if not a.only or j["id"] in a.only]

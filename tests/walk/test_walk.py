@@ -113,10 +113,12 @@ def test_tripod_emerges_from_fig5_tokens(flat):
     assert (x[-1] - x[0]) * 100 > 15.0              # it walks forward
 
 
-def test_a_raised_leg_is_helped_by_the_balances(flat):
+def test_a_raised_leg_is_helped_by_the_balances(walk):
     """3.2: while leg 4 makes the first step the height balance extends the other legs (lifting
-    the body) and the roll balance extends the legs on the raised leg's side more."""
-    st, b = flat["stepping"], flat["beta"]
+    the body) and the roll balance extends the legs on the raised leg's side more. The height
+    target is set to the legs' starting position (vertical), so any extension is the balances' help."""
+    r = Run(walk, Scenario("flat"), params={"height_target": 0}).run(1.5)
+    st, b = r["stepping"], r["beta"]
     first_end = np.argmax(~st[5:, 4]) + 5            # leg 4's first step ends
     k = int(np.argmax(b[:first_end, 4]))            # leg 4 at the top of its lift
     others = b[k, [0, 1, 2, 3, 5]]
@@ -186,3 +188,13 @@ def test_steps_anticipation_and_wall_avoidance_fire_at_a_wall(walk):
     r = Run(walk, Scenario("wall", {"dist": 0.05, "angle": 20.0})).run(8.0)
     br = r["body_reflexes"]
     assert any(b & 8 for b in br) and any(b & 16 for b in br)
+
+
+def test_cliff_avoidance_stops_short_of_a_cliff(walk):
+    """5: a front leg that finds no support over a 20 cm drop stops the walk (no steps, no leg
+    retraction, the body not lowered after it) and the robot stays on the platform, upright."""
+    r = Run(walk, Scenario("step_down", {"h": 0.20, "at": 0.30})).run(10.0)
+    assert any(b & 32 for b in r["body_reflexes"])
+    assert r["pos"][:, 0].max() < 0.30                # the body centre never passes the edge
+    tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
+    assert tilt.max() < 45.0
