@@ -512,7 +512,7 @@ class Emitter:
         for x in b.inputs:
             f += [(self.ctype(x.ty), f"i_{x.name}", self.value(x.ty, x.init)),
                   ("uint8_t", f"f_{x.name}", "0")]
-        delayed = {port for (bn, _i, port) in self.p.delayed_outputs if bn == b.name}
+        delayed = {port for (bn, _i, port) in self.copied_delayed() if bn == b.name}
         for x in b.outputs:
             f += [(self.ctype(x.ty), f"o_{x.name}", self.zero(x.ty)), ("uint8_t", f"s_{x.name}", "0")]
             if x.name in delayed:
@@ -581,6 +581,42 @@ class Emitter:
                         return "uint32_t"
                     most = max(most, d)
         return self.counter_ctype(most)
+
+    def direct_delayed(self) -> set:
+        """(behavior, index, port) of the delayed outputs whose every delayed reader (of every
+        instance of the port) is an input of an instance that runs before the output's own in
+        the schedule: there the
+        output's o_ and s_ still hold last tick's message (its run clears and sets them later
+        in the tick), so the reader takes them and no copy is made at the end of the tick."""
+        if hasattr(self, "_direct"):
+            return self._direct
+        p = self.p
+        pos = {(x.behavior, x.index): k for k, x in enumerate(p.schedule)}
+        ok = {key: True for key in p.delayed_outputs}
+
+        def reads(sink, at):
+            srcs = [x.src for x in sink.inbound if x.delayed] + \
+                [n.control for n in sink.nodes if n.delayed]
+            for src in srcs:
+                key = (src.name, src.index, src.port)
+                if src.kind == "out" and key in ok and (
+                        at is None or at >= pos.get((src.name, src.index), -1)):
+                    ok[key] = False
+        for (bn, i, _port), sink in p.in_sinks.items():
+            reads(sink, pos.get((bn, i)))
+        for sink in list(p.out_sinks.values()) + list(p.act_sinks) + list(p.mod_sinks):
+            reads(sink, None)
+        # per port of a behavior, not per instance: the instances of a rolled loop read alike
+        for (bn, i, port), v in list(ok.items()):
+            if not v:
+                for key in ok:
+                    if key[0] == bn and key[2] == port:
+                        ok[key] = False
+        self._direct = {k for k, v in ok.items() if v}
+        return self._direct
+
+    def copied_delayed(self) -> set:
+        return set(self.p.delayed_outputs) - self.direct_delayed()
 
     def inst_struct(self, b: ir.Behavior) -> dict:
         f = [f"{ct} {name};" for ct, name, _v in self.inst_fields(b)] or ["uint8_t unused_;"]
@@ -858,7 +894,7 @@ class Emitter:
             return "1", f"s->in.{src.name}{sub}"
         ref = self.inst_ref(src.name, src.index)
         el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
-        if delayed:
+        if delayed and (src.name, src.index, src.port) not in self.direct_delayed():
             return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
         return f"{ref}.s_{src.port}", f"{ref}.o_{src.port}{el}"
 
@@ -1207,15 +1243,16 @@ class Emitter:
                 L.append("    }")
         L.append("    /* 5. delayed wires see this tick's messages next tick */")
         done = set()
-        for (bn, i, port) in sorted(p.delayed_outputs, key=lambda k: (k[0], k[1] or 0, k[2])):
+        copied = self.copied_delayed()
+        for (bn, i, port) in sorted(copied, key=lambda k: (k[0], k[1] or 0, k[2])):
             b = self.behs[bn]
-            if b.replicated and all((bn, j, port) in p.delayed_outputs for j in range(b.count)):
+            if b.replicated and all((bn, j, port) in copied for j in range(b.count)):
                 if bn in done:
                     continue
                 done.add(bn)
                 # one loop a behavior, for every port delayed on all its instances
-                ports = sorted({pt for (bn2, _j, pt) in p.delayed_outputs if bn2 == bn
-                                and all((bn, j, pt) in p.delayed_outputs for j in range(b.count))})
+                ports = sorted({pt for (bn2, _j, pt) in copied if bn2 == bn
+                                and all((bn, j, pt) in copied for j in range(b.count))})
                 L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{bn} *x = &{self.inst_k(bn)};")
                 for pt in ports:
