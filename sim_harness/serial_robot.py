@@ -142,7 +142,8 @@ def manifest_of(program: str, manifest_path: str | None) -> dict:
 class SerialRobot:
     """The robot's end: answers hellos, sends a sensor frame, steps one tick on each new actuator frame."""
 
-    def __init__(self, manifest: dict, scenario, name: str = "", faults: Faults | None = None, log=sys.stderr):
+    def __init__(self, manifest: dict, scenario, name: str = "", faults: Faults | None = None, log=sys.stderr,
+                 lockstep: bool = False):
         from .loop import Episode
         self.prog = sp.Program.of(manifest)
         self.ep = Episode(Remote(manifest, name or manifest["program"]), scenario)
@@ -152,6 +153,12 @@ class SerialRobot:
         self.count = self.rx.count
         self.act_seq = sp.Seq(self.count)
         self.tx_seq = 0
+        # lockstep: step only on a command computed from the newest reading (or the safe posture);
+        # a command from an older one (the host ticked before that reading came) gets the
+        # reading again instead
+        self.lockstep = lockstep
+        self.reading_seq = None     # the seq the newest reading was first sent with
+        self.reading = b""
         self.linked = False
         self.refused = 0
         self.k = 0
@@ -171,8 +178,10 @@ class SerialRobot:
         self.sensor_log.append(b)
         return b
 
-    def next_sensor_frame(self) -> bytes:
-        f = sp.encode_frame(sp.SENSORS, self.tx_seq, self.sensor_payload())
+    def next_sensor_frame(self, again: bool = False) -> bytes:
+        if not again:
+            self.reading, self.reading_seq = self.sensor_payload(), self.tx_seq
+        f = sp.encode_frame(sp.SENSORS, self.tx_seq, self.reading)
         self.tx_seq = (self.tx_seq + 1) & 0xFFFF
         return self.faults.outgoing(f, self.k)
 
@@ -226,6 +235,10 @@ class SerialRobot:
                 if not self.act_seq.accept(seq):
                     continue
                 ack, flags, rec = got
+                if (self.lockstep and not flags & sp.FLAG_SAFE and self.reading_seq is not None
+                        and (ack - self.reading_seq) & 0x8000):
+                    out += self.next_sensor_frame(again=True)
+                    continue
                 self.apply(flags, ack, rec)
                 if self.max_ticks and self.k >= self.max_ticks:
                     self.done = True
@@ -296,6 +309,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--fault-seed", type=int, default=0)
     p.add_argument("--link", default=None, help="also make this path a symlink to the pty")
     p.add_argument("--out", default=None, help="write serial_robot.npz (trajectory, commands) and .json here")
+    p.add_argument("--lockstep", action="store_true",
+                   help="step only on a command that answers the newest reading (a late host changes nothing)")
     p.add_argument("--debug", action="store_true")
     return p
 
@@ -310,7 +325,7 @@ def main(argv) -> int:
         manifest = manifest_of(args.program, args.manifest)
         sc = Scenario(args.terrain, parse_params(args.terrain_params), args.seed, args.noise, 0.0,
                       (args.cmd_speed, args.cmd_turn, args.gait))
-        robot = SerialRobot(manifest, sc, args.program, faults)
+        robot = SerialRobot(manifest, sc, args.program, faults, lockstep=args.lockstep)
     except (ValueError, OSError, ControllerError, ModelError, sp.ProtocolError) as e:
         if args.debug:
             raise

@@ -698,6 +698,18 @@ int main(int argc, char **argv)
             rc = 3;
             break;
         }
+        /* a reading a little late (a robot that answers each command, on a busy machine) is worth
+         * waiting for, up to half a period: the tick then runs on it, late, and not stale */
+        while (!in.fresh && !stop_signal && rc == 0) {
+            struct pollfd pf = {h.fd, POLLIN, 0};
+            int64_t left = next + period / 2 - now_ns();
+            if (left <= 0 || poll(&pf, 1, (int)((left + 999999) / 1000000)) <= 0) break;
+            if (drain(&h, on_frame, &ls) < 0) {
+                fprintf(stderr, "error: %s: the device went away: %s\n", dev, strerror(errno));
+                rc = 3;
+            }
+        }
+        if (rc) break;
         t = now_ns();
         if (in.fresh) {
             if (in_safe && !quiet)

@@ -20,29 +20,36 @@ def in_process():
 
 
 def test_no_faults_matches_in_process(host_exe, tmp_path, in_process):
-    robot = Robot(tmp_path)
+    # --lockstep: the robot steps only on a command computed from its newest reading, so that a
+    # host or robot held up by a busy machine changes the timing but not the trajectory
+    robot = Robot(tmp_path, "--lockstep")
     h = run_host(host_exe, robot.path, "--ticks", str(TICKS), "--trace", str(tmp_path / "trace.txt"))
     r = robot.finish()
     assert h.returncode == 0, h.stderr
     c = counters(h.stderr)
     assert c["ticks"] == TICKS
-    # `late` counts ticks the host itself started late (the machine was busy): timing, not a
-    # fault of the line; the exchange must still be exact, which the checks below assert
-    faults = {k: v for k, v in c.items() if k not in ("ticks", "frames", "late") and v}
+    # `late` counts ticks the host itself started late, `stale` those it ran before the robot's
+    # reading came (then `skipped`: the reading and the robot's repeat of it came together): on a
+    # busy machine, timing, not faults of the line; the exchange must still be exact, which the
+    # checks below assert
+    faults = {k: v for k, v in c.items() if k not in ("ticks", "frames", "late", "stale", "skipped") and v}
     assert not faults, f"faults on a clean line: {faults}\n{h.stderr}"
     assert all(v == 0 for k, v in r.info["counters"].items() if k != "frames"), r.info
     rec = r.rec
     assert len(rec["pos"]) >= TICKS
     diff = np.abs(rec["pos"][:TICKS] - in_process.pos[:TICKS]).max()
-    print(f"max |trajectory difference| over {TICKS} ticks: {diff:.3g} m")
+    print(f"max |trajectory difference| over {TICKS} ticks: {diff:.3g} m (late {c['late']}, stale {c['stale']})")
     assert diff <= 1e-9
     assert (rec["alpha"][:TICKS] == in_process.alpha).all() and (rec["beta"][:TICKS] == in_process.beta).all()
-    assert (rec["ack"][:TICKS] == np.arange(TICKS)).all()         # tick k answered reading k
+    # tick k answered reading k (or, after a stale tick, the robot's repeat of it: a later seq)
+    assert rec["ack"][0] == 0 and (np.diff(rec["ack"][:TICKS]) >= 1).all()
+    assert (rec["ack"][:TICKS] == np.arange(TICKS)).all() or c["stale"]
     assert rec["flags"][-1] == 1 and not rec["alpha"][-1].any()   # the stop commanded the safe posture
     assert in_process.pos[-1, 0] - in_process.pos[0, 0] > 0.1    # it walked: more than 10 cm
     lines = (tmp_path / "trace.txt").read_text().splitlines()
-    assert sum(ln.split()[1] == "tx" for ln in lines[1:]) == TICKS + 3    # hello, ticks, 2 safe
-    assert sum(ln.split()[1] == "rx" for ln in lines[1:]) == TICKS + 1    # hello, readings
+    # hello, a command each tick (stale ones too), 2 safe; hello, readings (and repeats)
+    assert sum(ln.split()[1] == "tx" for ln in lines[1:]) == TICKS + c["stale"] + 3
+    assert sum(ln.split()[1] == "rx" for ln in lines[1:]) == c["frames"]
 
 
 FAULTS = "drop=0.03,corrupt=0.03,trunc=0.02,dup=0.03,delay=0.03,garbage=0.02,byte_drop=0.001,in_corrupt=0.0005"
@@ -134,3 +141,32 @@ def test_no_robot_no_hello(host_exe, tmp_path):
         os.close(m)
         os.close(s)
     assert h.returncode == 4 and "no hello" in h.stderr
+
+
+def test_commands_go_into_the_readings_with_a_relay(tmp_path):
+    # a robot of role 1 relays: blc-host puts --command values into each reading before it ticks
+    from sim_harness import serial_proto as sp
+
+    from .conftest import tool
+    program = os.path.join(ROOT, "tests", "firmware", "programs", "commanded.bl")
+    exe = tool("build_target").build_host(program, str(tmp_path / "host"))
+    prog = sp.Program.load(str(tmp_path / "host" / "commanded.manifest.json"))
+    robot = Robot(tmp_path, "--program", program, "--lockstep")
+    h = run_host(exe, robot.path, "--ticks", "100", "--command", "cmd_gait=2", "--command", "whisker[1]=1",
+                 "--command", "cmd_speed=30")
+    r = robot.finish()
+    assert h.returncode == 0, h.stderr
+    for k in range(100):       # commanded.bl: beta = force_beta / 4 + 100 * gait + 50 * whisker[1]
+        s = prog.sensors.unpack(bytes(r.rec["sensors"][k]))
+        assert s["cmd_gait"] == 0 and s["cmd_speed"] == 100            # what the robot itself sent
+        want = [int(f / 4) + 200 + 50 for f in s["force_beta"]]      # (C's division truncates)
+        assert list(r.rec["beta"][k]) == want, k
+        phase = 30 * (k + 1) % 3600                                  # alpha[2] = phase / 3 - 600 (+ 100)
+        assert r.rec["alpha"][k][2] == phase // 3 - 600 + (100 if s["whisker"][0] else 0), k
+
+
+def test_command_errors(host_exe):
+    for arg, msg in (("nope=1", "no sensor `nope`"), ("cmd_speed=40000", "not a value"), ("whisker[0]=2", "not a value"),
+                     ("cmd_gait=-1", "not a value"), ("cmd_speed", "not NAME=VALUE")):
+        h = run_host(host_exe, "/dev/null", "--command", arg)
+        assert h.returncode == 2 and msg in h.stderr, (arg, h.stderr)
