@@ -1101,8 +1101,14 @@ class Emitter:
             if all(x == bodies[0] for x in bodies[1:]):
                 names = ", ".join(f"{x.behavior}[{segment[0][j].index}..{segment[-1][j].index}]"
                                   for j, x in enumerate(segment[0]))
-                return self.rolled_loop(list(range(len(segment))), bodies[0], slots, None,
-                                        names, "        ", index=False)
+                rolled = self.rolled_loop(list(range(len(segment))), bodies[0], slots, None,
+                                          names, "        ", index=False)
+                # BL_UNROLL (bl_config.h) compiles the blocks one by one instead: constant
+                # instance numbers, no tables, more code
+                unrolled = []
+                for block in segment:
+                    unrolled += self.block_code(block, ids)
+                return ["#if BL_UNROLL"] + unrolled + ["#else"] + rolled + ["#endif"]
         L = []
         for block in segment:
             L += self.block_code(block, ids)

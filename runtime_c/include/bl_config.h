@@ -28,6 +28,13 @@
 #endif
 #endif
 
+/* BL_UNROLL 1 compiles the instances of a replicated behavior one by one in each tick's
+ * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. For
+ * walk.bl on an ATmega2560 with avr-gcc -Os: 23.5k -> about 21k cycles a tick, 24.7 -> 30 KB. */
+#ifndef BL_UNROLL
+#define BL_UNROLL 0
+#endif
+
 /* Define BL_TRACE (e.g. -DBL_TRACE) to compile in the trace hook of every program. */
 
 #endif

@@ -223,6 +223,164 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
     const legs_params *prm = &s->params;
     (void)prm;
     (void)in;
+#if BL_UNROLL
+    { /* Leg[0] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[0];
+        { /* Leg[0].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[0] @0 */
+                self->i_load = in->force_beta.v[0];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(0, got, who, self->i_load);
+        }
+        { /* Leg[0].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[3].ds_pass) { /* Leg[3].pass @0 */
+                self->i_token = s->b_Leg[3].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(1, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 0);
+    }
+    { /* Leg[1] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[1];
+        { /* Leg[1].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[1] @0 */
+                self->i_load = in->force_beta.v[1];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(2, got, who, self->i_load);
+        }
+        { /* Leg[1].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[0].ds_pass) { /* Leg[0].pass @0 */
+                self->i_token = s->b_Leg[0].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(3, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 1);
+    }
+    { /* Leg[2] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[2];
+        { /* Leg[2].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[2] @0 */
+                self->i_load = in->force_beta.v[2];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(4, got, who, self->i_load);
+        }
+        { /* Leg[2].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[1].ds_pass) { /* Leg[1].pass @0 */
+                self->i_token = s->b_Leg[1].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(5, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 2);
+    }
+    { /* Leg[3] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[3];
+        { /* Leg[3].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[3] @0 */
+                self->i_load = in->force_beta.v[3];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(6, got, who, self->i_load);
+        }
+        { /* Leg[3].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[4].ds_pass) { /* Leg[4].pass @0 */
+                self->i_token = s->b_Leg[4].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(7, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 3);
+    }
+    { /* Leg[4] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[4];
+        { /* Leg[4].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[4] @0 */
+                self->i_load = in->force_beta.v[4];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(8, got, who, self->i_load);
+        }
+        { /* Leg[4].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[5].ds_pass) { /* Leg[5].pass @0 */
+                self->i_token = s->b_Leg[5].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(9, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 4);
+    }
+    { /* Leg[5] (tests/golden/c_legs.bl:18) */
+        legs_b_Leg *self = &s->b_Leg[5];
+        { /* Leg[5].load */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (1) { /* force_beta[5] @0 */
+                self->i_load = in->force_beta.v[5];
+                got = 1;
+                who = 0;
+            }
+            self->f_load = got;
+            BL_DELIVERED(10, got, who, self->i_load);
+        }
+        { /* Leg[5].token */
+            uint8_t got = 0;
+            int32_t who = -1;
+            if (s->b_Leg[2].ds_pass) { /* Leg[2].pass @0 */
+                self->i_token = s->b_Leg[2].d_pass;
+                got = 1;
+                who = 0;
+            }
+            (void)got;
+            BL_DELIVERED(11, got, who, self->i_token);
+        }
+        legs_b_Leg_run(s, self, 5);
+    }
+#else
     { /* Leg[0..5]: one loop, numbers from tables */
         static const uint8_t t0[6] = {0, 2, 4, 6, 8, 10};
         static const uint8_t t1[6] = {3, 0, 1, 4, 5, 2};
@@ -257,6 +415,7 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
             }
         }
     }
+#endif
 }
 
 /* step 2, Avg: deliver inputs, run rules, apply output nodes */
