@@ -30,7 +30,8 @@
 
 /* BL_UNROLL 1 compiles the instances of a replicated behavior one by one in each tick's
  * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. For
- * walk.bl on an ATmega2560 with avr-gcc -Os: 23.5k -> about 21k cycles a tick, 24.7 -> 30 KB. */
+ * walk.bl on an ATmega2560 with avr-gcc -Os: about 2.3k cycles a tick fewer (of 23.5k), and
+ * about 5.8 KB more flash. */
 #ifndef BL_UNROLL
 #define BL_UNROLL 0
 #endif
