@@ -72,6 +72,19 @@ static void copy_bytes(void *dst, const void *src, uint8_t n)
     while (n--) *d++ = *s++;
 }
 
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+/* a little-endian machine (x86-64, ARM, AVR) holds its scalars in wire order already: a copy
+ * (on an 8-bit AVR this saves the 64-bit shifts, about 0.7 KB of flash) */
+static void put_le(uint8_t *dst, const uint8_t *src, uint8_t size)
+{
+    copy_bytes(dst, src, size);
+}
+
+static void get_le(uint8_t *dst, const uint8_t *src, uint8_t size)
+{
+    copy_bytes(dst, src, size);
+}
+#else
 static void put_le(uint8_t *dst, const uint8_t *src, uint8_t size)
 {
     uint8_t k;
@@ -111,6 +124,7 @@ static void get_le(uint8_t *dst, const uint8_t *src, uint8_t size)
         copy_bytes(dst, &v, 8);
     }
 }
+#endif
 
 void bl_ser_pack(const bl_ser_layout *l, const void *src, uint8_t *dst)
 {

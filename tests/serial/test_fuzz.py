@@ -32,14 +32,18 @@ def cc(out, flags, target, cc_="cc"):
     return target
 
 
-@pytest.fixture(scope="module")
-def clib(gen):
-    out, prog = gen
-    lib = ctypes.CDLL(cc(out, ["-shared", "-fPIC"], os.path.join(out, "libfuzzrx.so")))
+def load(out, flags, name):
+    lib = ctypes.CDLL(cc(out, ["-shared", "-fPIC", *flags], os.path.join(out, name)))
     lib.bl_fuzz_feed.restype = ctypes.c_long
     lib.bl_fuzz_feed.argtypes = [ctypes.c_char_p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_uint32),
                                  ctypes.c_char_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_long)]
-    return lib, prog
+    return lib
+
+
+@pytest.fixture(scope="module")
+def clib(gen):
+    out, prog = gen
+    return load(out, [], "libfuzzrx.so"), prog
 
 
 def c_feed(lib, prog, data):
@@ -113,6 +117,19 @@ def test_c_and_python_decoders_agree(clib):
     lib, prog = clib
 
     @settings(max_examples=500, deadline=None)
+    @given(frames(prog))
+    def check(data):
+        assert c_feed(lib, prog, data) == py_feed(prog, data)
+    check()
+
+
+def test_portable_byte_order_agrees(gen):
+    # bl_serial.c copies scalars as they are on a little-endian machine; the shifts it uses
+    # elsewhere, built here by hiding the byte order, must give the same bytes
+    out, prog = gen
+    lib = load(out, ["-U__BYTE_ORDER__"], "libfuzzrx_portable.so")
+
+    @settings(max_examples=150, deadline=None)
     @given(frames(prog))
     def check(data):
         assert c_feed(lib, prog, data) == py_feed(prog, data)
