@@ -86,7 +86,9 @@ def gcc_strict(c: str, h: str, stem: str = "fuzz") -> None:
         f.write(c)
     with open(os.path.join(d, stem + ".h"), "w") as f:
         f.write(h)
-    p = subprocess.run(["gcc", *STRICT, stem + ".c", "-o", os.devnull], cwd=d,
+    # the object goes beside its source: `-o /dev/null` run as root has seen /dev/null replaced
+    # by a regular file on these machines
+    p = subprocess.run(["gcc", *STRICT, stem + ".c", "-o", stem + ".o"], cwd=d,
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr[-3000:]
 
