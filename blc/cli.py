@@ -23,7 +23,8 @@ def _args(argv):
     ap = _Parser(prog="blc", description="Compile a Behavior Language program to portable C.",
                  epilog="subcommands: " + ", ".join(f"blc {k} ..." for k in SUBCOMMANDS))
     ap.add_argument("input", nargs="?", help="the root .bl file")
-    ap.add_argument("-o", "--output", help="output .c file (its .h is written beside it); "
+    ap.add_argument("-o", "--output", help="output .c file (its .h is written beside it, unless FILE is a device or a "
+                    "pipe); "
                     "for --emit other than c, the file to write (default: standard output)")
     ap.add_argument("-I", dest="include", action="append", default=[], metavar="DIR",
                     help="add DIR to the import search path (before stdlib_bl)")
@@ -124,6 +125,8 @@ def _run(args) -> int:
     if args.emit == "c":
         return _write(args.output, c)
     rc = _write(args.output, c)
+    if rc or _special(args.output):   # `-o /dev/null` checks the C; no /dev/null.h beside it
+        return rc
     return rc or _write(hpath, h)
 
 
@@ -132,11 +135,20 @@ def _display(path: str) -> str:
     return (path if rel.startswith("..") else rel).replace(os.sep, "/")
 
 
+def _special(path: str) -> bool:
+    """The path names something other than a regular file or a directory (/dev/null, a FIFO)."""
+    return os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path)
+
+
 def _write(path, text: str) -> int:
     if path is None:
         sys.stdout.write(text)
         return EXIT_OK
     try:
+        if _special(path):   # a device or a pipe: written into, never replaced by a file
+            with open(path, "w", encoding="utf-8", newline="\n") as f:
+                f.write(text)
+            return EXIT_OK
         tmp = path + ".tmp"
         with open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
