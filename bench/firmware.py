@@ -26,6 +26,9 @@ def main(argv=None) -> int:
     ap.add_argument("--mcu", default="atmega328p")
     ap.add_argument("--ticks", type=int, default=200)
     ap.add_argument("--json", default=None, help="also write the figures here")
+    ap.add_argument("--out", default=None, help="build here (default build/firmware/STEM)")
+    ap.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME[=VALUE]",
+                    help="a macro for the compiler, e.g. -D BL_UNROLL=1")
     a = ap.parse_args(argv)
     fsim, bt = tool("firmware_sim"), tool("build_target")
     why = fsim.missing()
@@ -36,9 +39,10 @@ def main(argv=None) -> int:
 
     from sim_harness import serial_proto as sp
     stem = os.path.splitext(os.path.basename(a.program))[0]
-    out = os.path.join(ROOT, "build", "firmware", stem)
-    elf = bt.build_firmware(a.program, out, a.mcu)
-    with open(os.path.join(out, f"{stem}.manifest.json")) as f:
+    out = a.out or os.path.join(ROOT, "build", "firmware", stem)
+    elf = bt.build_firmware(a.program, out, a.mcu, extra=[f"-D{d}" for d in a.defines])
+    name = os.path.basename(elf)[:-len(f"-{a.mcu}.elf")]
+    with open(os.path.join(out, f"{name}.manifest.json")) as f:
         prog = sp.Program.of(json.load(f))
     rng = np.random.default_rng(0)   # readings of the robot's range: cycles may depend on them
     dt = prog.sensors.dtype()

@@ -97,8 +97,9 @@ def _scalar(x, t):
 
 
 def compile_to_library(bl_path: str, workdir: str | None = None, cc: str = "gcc",
-                       include=(), cflags=(), werror: bool = True):
-    """blc, then cc, into workdir; returns (library path, manifest, c path)."""
+                       include=(), cflags=(), werror: bool = True, plain: bool = False):
+    """blc, then cc, into workdir; returns (library path, manifest, c path). plain: the
+    emitter's reference form (emit_c.emit)."""
     from .driver import compile_ir
     from .emit_c import emit
     from .manifest import manifest as make_manifest
@@ -106,7 +107,7 @@ def compile_to_library(bl_path: str, workdir: str | None = None, cc: str = "gcc"
     if prog is None:
         raise BuildError(rep.render())
     workdir = workdir or tempfile.mkdtemp(prefix="blc-")
-    c_text, h_text = emit(prog, f"{prog.name}.h", os.path.basename(bl_path))
+    c_text, h_text = emit(prog, f"{prog.name}.h", os.path.basename(bl_path), plain=plain)
     man = make_manifest(prog)
     key = hashlib.sha256((c_text + h_text + cc + " ".join(cflags)).encode()).hexdigest()[:12]
     out = pathlib.Path(workdir)

@@ -20,11 +20,14 @@ def _env() -> jinja2.Environment:
         trim_blocks=True, lstrip_blocks=True)
 
 
-def emit(prog: ir.Program, header_name: str, source_display: str) -> tuple[str, str]:
-    """The .c and .h text for a program."""
+def emit(prog: ir.Program, header_name: str, source_display: str,
+         plain: bool = False) -> tuple[str, str]:
+    """The .c and .h text for a program. plain: every input latched from its wires and every
+    sent flag tested (no direct reads, Emitter.direct_inputs): the reference that tests compare
+    the default with."""
     from .driver import no_gc
     with no_gc():
-        e = Emitter(prog, source_display)
+        e = Emitter(prog, source_display, plain)
         ctx = e.context(header_name)
         env = _env()
         return (env.get_template("prog.c.j2").render(**ctx),
@@ -72,8 +75,9 @@ def div_magic(d: int, nmax: int, mbits: int) -> tuple[int, int] | None:
 
 
 class Emitter:
-    def __init__(self, prog: ir.Program, src: str):
+    def __init__(self, prog: ir.Program, src: str, plain: bool = False):
         self.p = prog
+        self.plain = plain
         self.src = src
         self.P = prog.name
         self.behs = {b.name: b for b in prog.behaviors}
@@ -156,7 +160,9 @@ class Emitter:
         if k == "var":
             return f"self->v_{e.name}"
         if k == "in":
-            return f"self->i_{e.name}"
+            b = cx.get("beh")
+            d = self.direct_inputs().get((b.name, e.name)) if b is not None else None
+            return d[1] if d else f"self->i_{e.name}"
         if k == "shared":
             return f"s->m_{e.module}.{e.access}.{e.name}"
         if k == "const":
@@ -350,9 +356,18 @@ class Emitter:
 
     def x_Builtin(self, e: ir.Builtin, cx):
         if e.name == "fresh":
-            return f"(self->f_{e.args[0].name} != 0)"
+            return f"({self.in_flag(cx['beh'], e.args[0].name)} != 0)"
         args = ", ".join(self.expr(a, cx) for a in e.args)
         return f"bl_{e.name}_{self.storage_name(e.ty)}({args})"
+
+    def in_flag(self, b: ir.Behavior, port: str) -> str:
+        """C for `a message arrived on input port this tick`, in b's rules."""
+        d = self.direct_inputs().get((b.name, port))
+        return d[0] if d else f"self->f_{port}"
+
+    def in_value(self, b: ir.Behavior, port: str) -> str:
+        d = self.direct_inputs().get((b.name, port))
+        return d[1] if d else f"self->i_{port}"
 
     def x_ArrayE(self, e: ir.ArrayE, cx):
         return f"(({self.ctype(e.ty)}){{{{" + ", ".join(self.expr(x, cx) for x in e.elems) + "}})"
@@ -439,6 +454,7 @@ class Emitter:
     # ---- the program -----------------------------------------------------------------
     def context(self, header_name: str) -> dict:
         P, p = self.P, self.p
+        self.direct_inputs()
         types = []
         for t in p.types:
             if isinstance(t, EnumT):
@@ -490,7 +506,7 @@ class Emitter:
         mod_inits = [self.mod_init(m) for m in p.modules]
         tick_body = self.tick_body()
         consts = [(f"static const {self.ctype(t)} {P}_k_{n} = {self.init(t, v)};")
-                  for n, t, v in p.consts if n in self.used_consts]
+                  for n, t, v in p.consts if n in self.used_consts] + self._tables
         return {
             "P": P, "src": self.src, "header": header_name, "hz": p.hz,
             "guard": f"BLC_{P.upper()}_H",
@@ -509,15 +525,17 @@ class Emitter:
     def inst_fields(self, b: ir.Behavior) -> list[tuple[str, str, str]]:
         """(C type, field, initial value) of one instance's state: its struct and its init."""
         f = []
+        direct = self.direct_inputs()
         for x in b.inputs:
-            f += [(self.ctype(x.ty), f"i_{x.name}", self.value(x.ty, x.init)),
-                  ("uint8_t", f"f_{x.name}", "0")]
+            if (b.name, x.name) not in direct:  # else read where its source keeps it
+                f += [(self.ctype(x.ty), f"i_{x.name}", self.value(x.ty, x.init)),
+                      ("uint8_t", f"f_{x.name}", "0")]
         delayed = {port for (bn, _i, port) in self.copied_delayed() if bn == b.name}
         for x in b.outputs:
-            f += [(self.ctype(x.ty), f"o_{x.name}", self.zero(x.ty)), ("uint8_t", f"s_{x.name}", "0")]
+            v0 = self.o_init(b, x.name, x.ty)
+            f += [(self.ctype(x.ty), f"o_{x.name}", v0), ("uint8_t", f"s_{x.name}", "0")]
             if x.name in delayed:
-                f += [(self.ctype(x.ty), f"d_{x.name}", self.zero(x.ty)),
-                      ("uint8_t", f"ds_{x.name}", "0")]
+                f += [(self.ctype(x.ty), f"d_{x.name}", v0), ("uint8_t", f"ds_{x.name}", "0")]
         for v in b.vars:
             f.append((self.ctype(v.ty), f"v_{v.name}", self.value(v.ty, v.init)))
         for t in b.timers:
@@ -618,6 +636,189 @@ class Emitter:
     def copied_delayed(self) -> set:
         return set(self.p.delayed_outputs) - self.direct_delayed()
 
+    # ---- messages read where they are -------------------------------------------------
+    def always_sent(self, bn: str, port: str) -> bool:
+        """Behavior bn sends on port in every tick it runs: an `always` rule, or the `during`
+        of every state of its machine, sends it whatever the conditions inside (a send in both
+        branches of an if, or in a loop that runs at least once, counts)."""
+        cache = self.__dict__.setdefault("_always", {})
+        if (bn, port) not in cache:
+            def sends(ss) -> bool:
+                for x in ss:
+                    if isinstance(x, ir.Send) and x.port == port:
+                        return True
+                    if isinstance(x, ir.If) and sends(x.then) and sends(x.other):
+                        return True
+                    if isinstance(x, ir.For) and x.lo < x.hi and sends(x.body):
+                        return True
+                return False
+            b = self.behs[bn]
+            cache[(bn, port)] = any(
+                (r.kind == "always" and sends(r.body)) or
+                (r.kind == "machine" and all(sends(st.during) for st in b.machine.states))
+                for r in b.rules)
+        return cache[(bn, port)]
+
+    def surely_sent(self, src: ir.Source, delayed: bool, reader) -> bool:
+        """src carries a message in every tick in which reader (a behavior; None: steps 3 and
+        6, every tick) takes it: a same-tick output with no node that its behavior sends
+        whenever it runs, and a behavior that runs whenever the reader does (no module, or the
+        reader's). Its sent flag need not be tested."""
+        if self.plain or src.kind != "out" or delayed or reader is False:
+            return False
+        S = self.behs[src.name]
+        if (src.name, src.index, src.port) in self.p.out_sinks:
+            return False
+        if S.module is not None and (reader is None or S.module != reader.module):
+            return False
+        return self.always_sent(src.name, src.port)
+
+    def module_resets(self, name) -> bool:
+        return name is not None and any(m.name == name and m.reset for m in self.p.modules)
+
+    def direct_ok(self, R: ir.Behavior, src: ir.Source, delayed: bool) -> bool:
+        """Whether R's input, whose one wire (no node) comes from src, always holds what src's
+        own fields hold whenever R's rules read it: every message src sends reaches it (R runs
+        in that tick, or the next for a delayed wire), and src's value changes no other way."""
+        if src.kind == "sensor":  # a message every tick, read in the tick it is latched
+            return not delayed
+        S = self.behs[src.name]
+        if (src.name, src.index, src.port) in self.p.out_sinks:  # nodes change the stream
+            return False
+        always = self.always_sent(S.name, src.port)
+        if not delayed:
+            if R.module is None:  # R sees every message; a reset would change src alone
+                return not self.module_resets(S.module) or always
+            # R is switched: src must be frozen with it, or send again as soon as R runs
+            return S.module == R.module or (always and S.module is None)
+        if R.module is None:
+            return not self.module_resets(S.module)
+        # the message of the tick before R's module comes back is not lost if src sent it
+        # then too, in every tick
+        return always and S.module is None
+
+    def direct_inputs(self) -> dict:
+        """(behavior, input) -> (sent, value): C for the input's arrived flag and value as its
+        rules read them, straight from the one wire's source, for inputs where that always
+        equals the latched copy (direct_ok, for every instance; the source's initial value made
+        the input's, o_init). Their instances hold no copy and their delivery is only the
+        trace's DELIVER event."""
+        if hasattr(self, "_direct_in"):
+            return self._direct_in
+        self._direct_in: dict = {}
+        self._o_init: dict = {}   # (behavior, port) -> [value, fixed elements or True]
+        self._run_in: set = set()  # behaviors whose rules read sensors directly (need `in`)
+        self._tables: list = []
+        if self.plain:
+            return self._direct_in
+        from .check.consteval import zero_value
+        p = self.p
+        self.groups()
+        for R in p.behaviors:
+            insts = self.instances_of(R)
+            for x in R.inputs:
+                srcs = []
+                for i in insts:
+                    sk = p.in_sinks[(R.name, i, x.name)]
+                    if len(sk.inbound) != 1 or sk.nodes or \
+                            not self.direct_ok(R, sk.inbound[0].src, sk.inbound[0].delayed):
+                        break
+                    srcs.append((sk.inbound[0].src, sk.inbound[0].delayed))
+                else:
+                    code = self.run_src_code(R, x.name, insts, srcs)
+                    if code is None:
+                        continue
+                    # the sources' initial values become the input's
+                    trial = {k: [list(v[0]) if isinstance(v[0], list) else v[0],
+                                 v[1] if v[1] is True else set(v[1])]
+                             for k, v in self._o_init.items()}
+                    ok = True
+                    for src, _d in srcs:
+                        if src.kind != "out":
+                            continue
+                        key = (src.name, src.port)  # one init function for every instance
+                        ot = next(o.ty for o in self.behs[src.name].outputs if o.name == src.port)
+                        cur = trial.setdefault(key, [zero_value(ot), set()])
+                        if src.elem is None:
+                            if cur[1] and cur[0] != x.init:
+                                ok = False
+                                break
+                            cur[0], cur[1] = x.init, True
+                        elif cur[1] is True or src.elem in cur[1]:
+                            if cur[0][src.elem] != x.init:
+                                ok = False
+                                break
+                        else:
+                            cur[0][src.elem] = x.init
+                            cur[1].add(src.elem)
+                    if not ok:
+                        continue
+                    self._o_init = trial
+                    self._direct_in[(R.name, x.name)] = code[:2]
+                    self._tables += code[2]
+                    if code[3]:
+                        self._run_in.add(R.name)
+        return self._direct_in
+
+    def run_src_code(self, R: ir.Behavior, port: str, insts: list, srcs: list):
+        """(sent, value, tables, reads in) for R's run function, the same C for every instance
+        (numbers that differ are `index` or come from a table); None when the instances'
+        sources differ in more than numbers."""
+        P = self.P
+        grp = R.replicated and R.name in self.group_of and all(
+            src.kind == "out" and src.index == i and self.group_of.get(src.name) == self.group_of[R.name]
+            for (src, _d), i in zip(srcs, insts))
+        forms, slots = [], []
+        for (src, delayed), i in zip(srcs, insts):
+            self.slots = []
+            if src.kind == "sensor":
+                sub = "" if src.index is None else f".v[{self.slot(src.index)}]"
+                base = "s->in." if self.p.delayed_sensors else "in->"
+                forms.append(("1", f"{base}{src.name}{sub}"))
+            else:
+                S = self.behs[src.name]
+                if grp:
+                    g = f"{P}_g{self.group_of[R.name]}"
+                    ref = f"(({g} *)(void *)((char *)self - offsetof({g}, {R.name})))->{S.name}"
+                else:
+                    ref = self.inst_ref(S.name, src.index)
+                el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
+                if delayed and (src.name, src.index, src.port) not in self.direct_delayed():
+                    forms.append((f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"))
+                else:
+                    sent = "1" if self.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
+                    forms.append((sent, f"{ref}.o_{src.port}{el}"))
+            slots.append(self.slots)
+        self.slots = None
+        if any(f != forms[0] for f in forms[1:]):
+            return None
+        tables = []
+        subst = {}
+        idx = [0 if i is None else i for i in insts]
+        for j in range(len(slots[0])):
+            vals = [sl[j] for sl in slots]
+            if all(v == vals[0] for v in vals):
+                subst[j] = str(vals[0])
+            elif vals == idx:
+                subst[j] = "index"
+            else:
+                name = f"{P}_{R.name}_{port}_t{j}"
+                ct = "uint8_t" if max(vals) < 256 else "uint16_t"
+                tables.append(f"static const {ct} {name}[{len(vals)}] = "
+                              f"{{{', '.join(str(v) for v in vals)}}};")
+                subst[j] = f"{name}[index]"
+        import re
+        fill = re.compile(r"@([0-9]+)@")
+        sent, val = (fill.sub(lambda m: subst[int(m.group(1))], c) for c in forms[0])
+        reads_in = any(src.kind == "sensor" for src, _d in srcs) and not self.p.delayed_sensors
+        return sent, val, tables, reads_in
+
+    def o_init(self, b: ir.Behavior, port: str, t: Type) -> str:
+        """An output's initial value: zero, or what its direct readers' inputs start at (no
+        reader takes the value before a message, so only those readers see it)."""
+        got = self.direct_inputs() and self._o_init.get((b.name, port))
+        return self.value(t, got[0]) if got else self.zero(t)
+
     def inst_struct(self, b: ir.Behavior) -> dict:
         f = [f"{ct} {name};" for ct, name, _v in self.inst_fields(b)] or ["uint8_t unused_;"]
         return {"c": f"{self.P}_b_{b.name}", "name": b.name, "line": b.span.line, "fields": f}
@@ -653,6 +854,8 @@ class Emitter:
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if self.in_param(b):
+            body.append("    (void)in;")
         body += [f"    self->s_{x.name} = 0;" for x in b.outputs]  # nothing sent yet this tick
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.src}:{r.span.line}) */")
@@ -663,7 +866,7 @@ class Emitter:
             if r.kind == "whenever":
                 head = f"if ({self.cond(r.cond, {'beh': b})}) {{"
             elif r.kind == "on":
-                head = f"if (self->f_{r.port}) {{"
+                head = f"if ({self.in_flag(b, r.port)}) {{"
                 if r.bind:
                     inner = self.bind_lines(b, r.port, r.bind, "        ") + inner
             elif r.kind == "expire":
@@ -684,13 +887,19 @@ class Emitter:
         # it (inlined into the loop, an 8-bit CPU runs out of registers and recomputes them)
         noinline = "BL_NOINLINE " if b.replicated else ""
         sig = (f"static {noinline}void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, "
-               f"uint8_t index)")
+               f"uint8_t index{self.in_param(b)})")
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
+
+    def in_param(self, b: ir.Behavior) -> str:
+        """The sensors, for a behavior whose rules read some where they are."""
+        self.direct_inputs()
+        return f", const {self.P}_sensors *in" if b.name in self._run_in else ""
 
     def bind_lines(self, b: ir.Behavior, port: str, name: str, ind: str) -> list[str]:
         """`on port(name)`: the message, as a local of the rule or transition."""
         t = next(x.ty for x in b.inputs if x.name == port)
-        return [f"{ind}const {self.ctype(t)} l_{name} = self->i_{port};", f"{ind}(void)l_{name};"]
+        return [f"{ind}const {self.ctype(t)} l_{name} = {self.in_value(b, port)};",
+                f"{ind}(void)l_{name};"]
 
     def rule_title(self, r: ir.Rule) -> str:
         if r.kind == "on":
@@ -701,8 +910,10 @@ class Emitter:
 
     def enter_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;",
-                "    self->m_state = st;", "    self->m_time = 0u;",
+        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if self.in_param(b):
+            body.append("    (void)in;")
+        body += ["    self->m_state = st;", "    self->m_time = 0u;",
                 f"    BL_EVENT(BL_TRACE_STATE, {self.inst_ids()[b.name]}u + index, st, 0);",
                 "    switch (st) {"]
         for k, st in enumerate(b.machine.states):
@@ -711,7 +922,7 @@ class Emitter:
             body.append("        break;")
         body += ["    default:", "        break;", "    }"]
         sig = (f"static void {P}_b_{b.name}_enter({P}_state *s, {P}_b_{b.name} *self, "
-               f"uint8_t index, uint8_t st)")
+               f"uint8_t index{self.in_param(b)}, uint8_t st)")
         return {"sig": sig, "body": body}
 
     def timer_event(self, b: ir.Behavior, timer: str, what: str, value: str) -> str:
@@ -750,7 +961,7 @@ class Emitter:
 
     def machine(self, b: ir.Behavior, ind) -> list[str]:
         P = self.P
-        enter = f"{P}_b_{b.name}_enter(s, self, index, "
+        enter = f"{P}_b_{b.name}_enter(s, self, index{', in' if self.in_param(b) else ''}, "
         out = [f"{ind}if (!self->m_started) {{", f"{ind}    self->m_started = 1;",
                f"{ind}    {enter}0);",
                f"{ind}}} else if (self->m_time != {MAXOF[self.mtime_ctype(b)]}) {{",
@@ -764,7 +975,7 @@ class Emitter:
                 if t.kind == "when":
                     cond = self.cond(t.cond, {"beh": b})
                 elif t.kind == "on":
-                    cond = f"self->f_{t.port}"
+                    cond = self.in_flag(b, t.port)
                 else:
                     cond = f"self->m_time >= bl_at_least1({self.expr(t.after, {'beh': b})})"
                 out.append(f"{ind}    {'if' if first else '} else if'} ({cond}) {{")
@@ -883,8 +1094,9 @@ class Emitter:
         return L
 
     # ---- one tick --------------------------------------------------------------------
-    def src_expr(self, src: ir.Source, delayed: bool) -> tuple[str, str]:
-        """C for (sent?, value) of a message source."""
+    def src_expr(self, src: ir.Source, delayed: bool, reader=False) -> tuple[str, str]:
+        """C for (sent?, value) of a message source, taken where reader runs (a behavior;
+        None: every tick; False: unknown); sent is 1 where surely_sent."""
         if src.kind == "sensor":
             sub = "" if src.index is None else f".v[{self.slot(src.index)}]"
             if delayed:  # last tick's reading; there is none before tick 1
@@ -896,7 +1108,8 @@ class Emitter:
         el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
         if delayed and (src.name, src.index, src.port) not in self.direct_delayed():
             return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
-        return f"{ref}.s_{src.port}", f"{ref}.o_{src.port}{el}"
+        sent = "1" if self.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
+        return sent, f"{ref}.o_{src.port}{el}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
         sn = self.storage_name(t)
@@ -921,14 +1134,14 @@ class Emitter:
         return v
 
     def deliver(self, sink: ir.Sink, target: str, fresh: str | None, sink_id: int,
-                ind: str, start_got: str = "0") -> list[str]:
+                ind: str, start_got: str = "0", reader=False) -> list[str]:
         """Arbitration by priority, then the sink's nodes in declaration order."""
         ct = self.ctype(sink.ty)
         if len(sink.inbound) == 1 and not sink.nodes and start_got == "0":
             # one wire and no node: its message, when there is one, goes straight to the
             # target (no copy of the target's old value to carry through)
             x = sink.inbound[0]
-            sent, v = self.src_expr(x.src, x.delayed)
+            sent, v = self.src_expr(x.src, x.delayed, reader)
             L = [f"{ind}{{ /* {self.label(sink.text())} */",
                  f"{ind}    uint8_t got = 0;", f"{ind}    int32_t who = -1;",
                  f"{ind}    if ({sent}) {{ /* {self.label(x.src.text())} @{x.priority} */",
@@ -954,12 +1167,12 @@ class Emitter:
             first = False
             if len(g) == 1:
                 k, x = g[0]
-                sent, v = self.src_expr(x.src, x.delayed)
+                sent, v = self.src_expr(x.src, x.delayed, reader)
                 L += [f"{ind}    {kw} ({sent}) {{ /* {self.label(x.src.text())} @{x.priority} */",
                       f"{ind}        val = {v};", f"{ind}        got = 1;",
                       f"{ind}        who = {k};"]
             else:
-                sents = [self.src_expr(x.src, x.delayed) for _k, x in g]
+                sents = [self.src_expr(x.src, x.delayed, reader) for _k, x in g]
                 L.append(f"{ind}    {kw} ({' || '.join(s for s, _v in sents)}) {{ "
                          f"/* @{g[0][1].priority}, resolve {sink.resolve} */")
                 for (k, x), (sent, v) in zip(g, sents):
@@ -970,7 +1183,7 @@ class Emitter:
         if not first:
             L.append(f"{ind}    }}")
         for n in sink.nodes:
-            sent, v = self.src_expr(n.control, n.delayed)
+            sent, v = self.src_expr(n.control, n.delayed, reader)
             ticks = self.expr(n.ticks, {})
             nid = self.slot(n.id)
             L.append(f"{ind}    /* {n.kind} by {self.label(n.control.text())}"
@@ -1044,22 +1257,30 @@ class Emitter:
         b = self.behs[inst.behavior]
         L = []
         read = self.fresh_read.get(b.name)
+        direct = self.direct_inputs()
         for x in b.inputs:
             sink = p.in_sinks[(b.name, inst.index, x.name)]
+            if (b.name, x.name) in direct:
+                # its rules read the source's message where it is: only the trace's event
+                w = sink.inbound[0]
+                sent, v = self.src_expr(w.src, w.delayed, b)
+                L.append(f"        BL_DELIVERED({self.slot(ids[id(sink)])}, {sent}, 0, "
+                         f"{self.trace_value(sink.ty, v)}); /* {self.label(sink.text())} */")
+                continue
             fresh = f"self->f_{x.name}" if read is None or x.name in read else None
             if not sink.inbound and not sink.nodes:
                 if fresh:
                     L.append(f"        {fresh} = 0;")
                 continue
-            L += self.deliver(sink, f"self->i_{x.name}", fresh, ids[id(sink)], "        ")
+            L += self.deliver(sink, f"self->i_{x.name}", fresh, ids[id(sink)], "        ", reader=b)
         idx = "0" if inst.index is None else self.slot(inst.index)
-        L.append(f"        {P}_b_{b.name}_run(s, self, {idx});")
+        L.append(f"        {P}_b_{b.name}_run(s, self, {idx}{', in' if self.in_param(b) else ''});")
         for x in b.outputs:
             sink = p.out_sinks.get((b.name, inst.index, x.name))
             if sink is not None:
                 # the output's own message is the stream its nodes act on
                 L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
-                                  ids[id(sink)], "        ", start_got=f"self->s_{x.name}")
+                                  ids[id(sink)], "        ", start_got=f"self->s_{x.name}", reader=b)
         return L
 
     def block_code(self, block, ids) -> list[str]:
@@ -1119,7 +1340,7 @@ class Emitter:
         def body(sink):
             target = f"s->out.{sink.name}" + (
                 "" if sink.index is None else f".v[{self.slot(sink.index)}]")
-            return self.deliver(sink, target, None, ids[id(sink)], "    ")
+            return self.deliver(sink, target, None, ids[id(sink)], "    ", reader=None)
         if len(run) > 1:
             bodies, slots = [], []
             for sink in run:
@@ -1271,7 +1492,7 @@ class Emitter:
         for sink in p.mod_sinks:
             k = self.mod_index[sink.name]
             for x in sink.inbound:
-                sent, v = self.src_expr(x.src, x.delayed)
+                sent, v = self.src_expr(x.src, x.delayed, None)
                 L.append(f"    if ({sent}) {{ if ({v}) s->mod_on[{k}] = 1; else s->mod_off[{k}] = 1; }}")
         for k, m in enumerate(p.modules):
             L.append(f"    if (s->mod_off[{k}] && s->mod_active[{k}]) {{")

@@ -127,4 +127,5 @@ def test_constant_divisions_run_as_specified(tmp_path):
             assert list(out[f"r_{t}"]) == [a - tdiv(a, d) * d for d in ds], (t, a)
     text = (tmp_path / "divs.c").read_text()
     assert "bl_divk_i16(" in text and "bl_modk_u32(" in text
-    assert "bl_div_u16(x" in text.replace("self->i_", "")   # u16 / 7: no 16-bit multiplier fits
+    # u16 / 7: no 16-bit multiplier fits (the input latched, or read where the sensors are)
+    assert "bl_div_u16(x" in text.replace("self->i_", "").replace("in->", "")

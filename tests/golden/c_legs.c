@@ -8,9 +8,10 @@
 #define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
 #define BL_EVENT(k, w, h, v) ((void)0)
-#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(who))
+#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(got), (void)(who), (void)(v))
 #endif
 
+static const uint8_t legs_Leg_token_t0[6] = {3, 0, 1, 4, 5, 2};
 
 /* fn clampi (tests/golden/c_legs.bl:12) */
 static int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo, int16_t l_hi)
@@ -30,10 +31,6 @@ static int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo,
 
 static void legs_b_Leg_init(legs_b_Leg *self)
 {
-    self->i_load = 0;
-    self->f_load = 0;
-    self->i_token = 0;
-    self->f_token = 0;
     self->o_beta = 0;
     self->s_beta = 0;
     self->o_pass = 0;
@@ -51,8 +48,6 @@ static void legs_b_Leg_init(legs_b_Leg *self)
 
 static void legs_b_Avg_init(legs_b_Avg *self)
 {
-    self->i_fb = ((legs_arr_i16_6){{0, 0, 0, 0, 0, 0}});
-    self->f_fb = 0;
     self->o_corr = 0;
     self->s_corr = 0;
 }
@@ -66,10 +61,11 @@ static void legs_m_Bal_init(legs_state *s)
 }
 
 /* behavior Leg: entering a state of its machine */
-static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uint8_t st)
+static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, const legs_sensors *in, uint8_t st)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    (void)in;
     self->m_state = st;
     self->m_time = 0u;
     BL_EVENT(BL_TRACE_STATE, 0u + index, st, 0);
@@ -85,15 +81,16 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, uin
 }
 
 /* behavior Leg (tests/golden/c_legs.bl:18): its rules, in source order */
-static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index)
+static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index, const legs_sensors *in)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    (void)in;
     self->s_beta = 0;
     self->s_pass = 0;
     /* on load (tests/golden/c_legs.bl:26) */
-    if (self->f_load) {
-        const int16_t l_v = self->i_load;
+    if (1) {
+        const int16_t l_v = in->force_beta.v[index];
         (void)l_v;
         if (l_v < 50) {
             self->v_h = legs_fn_clampi(prm, bl_sub_i16(self->v_h, 5), (int16_t)-300, 900);
@@ -114,22 +111,22 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
     /* machine (tests/golden/c_legs.bl:29) */
     if (!self->m_started) {
         self->m_started = 1;
-        legs_b_Leg_enter(s, self, index, 0);
+        legs_b_Leg_enter(s, self, index, in, 0);
     } else if (self->m_time != UINT32_C(0xFFFFFFFF)) {
         self->m_time++;
     }
     switch (self->m_state) {
     case 0: /* Down (tests/golden/c_legs.bl:30) */
-        if (self->i_token) {
+        if (s->b_Leg[legs_Leg_token_t0[index]].d_pass) {
             self->t_t = (uint8_t)bl_at_least1(UINT32_C(10));
             BL_EVENT(BL_TRACE_TIMER, 0u + index, 0 * 4 + BL_TIMER_START, self->t_t);
-            legs_b_Leg_enter(s, self, index, 1); /* -> Up */
+            legs_b_Leg_enter(s, self, index, in, 1); /* -> Up */
         }
         break;
     case 1: /* Up (tests/golden/c_legs.bl:31) */
         if (self->m_time >= bl_at_least1(bl_ticks_ms(prm->hold_ms, 100u))) {
             self->v_phase = (legs_Phase)0;
-            legs_b_Leg_enter(s, self, index, 0); /* -> Down */
+            legs_b_Leg_enter(s, self, index, in, 0); /* -> Down */
         }
         break;
     default:
@@ -138,10 +135,11 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
 }
 
 /* behavior Avg (tests/golden/c_legs.bl:37): its rules, in source order */
-static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
+static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index, const legs_sensors *in)
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    (void)in;
     self->s_corr = 0;
     /* always (tests/golden/c_legs.bl:38) */
     {
@@ -149,7 +147,7 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index)
         {
             int32_t l_k;
             for (l_k = INT32_C(0); l_k < INT32_C(6); l_k++) {
-                l_s = bl_add_i32(l_s, ((int32_t)((uint32_t)l_k < 6u ? self->i_fb.v[l_k] : 0)));
+                l_s = bl_add_i32(l_s, ((int32_t)((uint32_t)l_k < 6u ? in->force_beta.v[l_k] : 0)));
             }
         }
         s->m_Bal.cur.avg = bl_divk_i32(l_s, 6ul, 2863311531u, 34);
@@ -226,159 +224,39 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
 #if BL_UNROLL
     { /* Leg[0] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[0];
-        { /* Leg[0].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[0] @0 */
-                self->i_load = in->force_beta.v[0];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(0, got, who, self->i_load);
-        }
-        { /* Leg[0].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[3].ds_pass) { /* Leg[3].pass @0 */
-                self->i_token = s->b_Leg[3].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(1, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 0);
+        BL_DELIVERED(0, 1, 0, in->force_beta.v[0]); /* Leg[0].load */
+        BL_DELIVERED(1, s->b_Leg[3].ds_pass, 0, s->b_Leg[3].d_pass); /* Leg[0].token */
+        legs_b_Leg_run(s, self, 0, in);
     }
     { /* Leg[1] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[1];
-        { /* Leg[1].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[1] @0 */
-                self->i_load = in->force_beta.v[1];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(2, got, who, self->i_load);
-        }
-        { /* Leg[1].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[0].ds_pass) { /* Leg[0].pass @0 */
-                self->i_token = s->b_Leg[0].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(3, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 1);
+        BL_DELIVERED(2, 1, 0, in->force_beta.v[1]); /* Leg[1].load */
+        BL_DELIVERED(3, s->b_Leg[0].ds_pass, 0, s->b_Leg[0].d_pass); /* Leg[1].token */
+        legs_b_Leg_run(s, self, 1, in);
     }
     { /* Leg[2] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[2];
-        { /* Leg[2].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[2] @0 */
-                self->i_load = in->force_beta.v[2];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(4, got, who, self->i_load);
-        }
-        { /* Leg[2].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[1].ds_pass) { /* Leg[1].pass @0 */
-                self->i_token = s->b_Leg[1].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(5, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 2);
+        BL_DELIVERED(4, 1, 0, in->force_beta.v[2]); /* Leg[2].load */
+        BL_DELIVERED(5, s->b_Leg[1].ds_pass, 0, s->b_Leg[1].d_pass); /* Leg[2].token */
+        legs_b_Leg_run(s, self, 2, in);
     }
     { /* Leg[3] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[3];
-        { /* Leg[3].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[3] @0 */
-                self->i_load = in->force_beta.v[3];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(6, got, who, self->i_load);
-        }
-        { /* Leg[3].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[4].ds_pass) { /* Leg[4].pass @0 */
-                self->i_token = s->b_Leg[4].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(7, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 3);
+        BL_DELIVERED(6, 1, 0, in->force_beta.v[3]); /* Leg[3].load */
+        BL_DELIVERED(7, s->b_Leg[4].ds_pass, 0, s->b_Leg[4].d_pass); /* Leg[3].token */
+        legs_b_Leg_run(s, self, 3, in);
     }
     { /* Leg[4] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[4];
-        { /* Leg[4].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[4] @0 */
-                self->i_load = in->force_beta.v[4];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(8, got, who, self->i_load);
-        }
-        { /* Leg[4].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[5].ds_pass) { /* Leg[5].pass @0 */
-                self->i_token = s->b_Leg[5].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(9, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 4);
+        BL_DELIVERED(8, 1, 0, in->force_beta.v[4]); /* Leg[4].load */
+        BL_DELIVERED(9, s->b_Leg[5].ds_pass, 0, s->b_Leg[5].d_pass); /* Leg[4].token */
+        legs_b_Leg_run(s, self, 4, in);
     }
     { /* Leg[5] (tests/golden/c_legs.bl:18) */
         legs_b_Leg *self = &s->b_Leg[5];
-        { /* Leg[5].load */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* force_beta[5] @0 */
-                self->i_load = in->force_beta.v[5];
-                got = 1;
-                who = 0;
-            }
-            self->f_load = got;
-            BL_DELIVERED(10, got, who, self->i_load);
-        }
-        { /* Leg[5].token */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (s->b_Leg[2].ds_pass) { /* Leg[2].pass @0 */
-                self->i_token = s->b_Leg[2].d_pass;
-                got = 1;
-                who = 0;
-            }
-            (void)got;
-            BL_DELIVERED(11, got, who, self->i_token);
-        }
-        legs_b_Leg_run(s, self, 5);
+        BL_DELIVERED(10, 1, 0, in->force_beta.v[5]); /* Leg[5].load */
+        BL_DELIVERED(11, s->b_Leg[2].ds_pass, 0, s->b_Leg[2].d_pass); /* Leg[5].token */
+        legs_b_Leg_run(s, self, 5, in);
     }
 #else
     { /* Leg[0..5]: one loop, numbers from tables */
@@ -389,29 +267,9 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
         for (k = 0u; k < 6u; k++) {
             { /* Leg[.] (tests/golden/c_legs.bl:18) */
                 legs_b_Leg *self = &s->b_Leg[k];
-                { /* Leg[.].load */
-                    uint8_t got = 0;
-                    int32_t who = -1;
-                    if (1) { /* force_beta[.] @0 */
-                        self->i_load = in->force_beta.v[k];
-                        got = 1;
-                        who = 0;
-                    }
-                    self->f_load = got;
-                    BL_DELIVERED(t0[k], got, who, self->i_load);
-                }
-                { /* Leg[.].token */
-                    uint8_t got = 0;
-                    int32_t who = -1;
-                    if (s->b_Leg[t1[k]].ds_pass) { /* Leg[.].pass @0 */
-                        self->i_token = s->b_Leg[t1[k]].d_pass;
-                        got = 1;
-                        who = 0;
-                    }
-                    (void)got;
-                    BL_DELIVERED(t2[k], got, who, self->i_token);
-                }
-                legs_b_Leg_run(s, self, k);
+                BL_DELIVERED(t0[k], 1, 0, in->force_beta.v[k]); /* Leg[.].load */
+                BL_DELIVERED(t2[k], s->b_Leg[t1[k]].ds_pass, 0, s->b_Leg[t1[k]].d_pass); /* Leg[.].token */
+                legs_b_Leg_run(s, self, k, in);
             }
         }
     }
@@ -427,18 +285,8 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
     { /* Avg (tests/golden/c_legs.bl:37) */
         legs_b_Avg *self = &s->b_Avg;
         if (s->mod_active[0]) {
-            { /* Avg.fb */
-                uint8_t got = 0;
-                int32_t who = -1;
-                if (1) { /* force_beta @0 */
-                    self->i_fb = in->force_beta;
-                    got = 1;
-                    who = 0;
-                }
-                (void)got;
-                BL_DELIVERED(12, got, who, 0);
-            }
-            legs_b_Avg_run(s, self, 0);
+            BL_DELIVERED(12, 1, 0, 0); /* Avg.fb */
+            legs_b_Avg_run(s, self, 0, in);
         } else {
             self->s_corr = 0;
         }

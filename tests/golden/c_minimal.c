@@ -8,14 +8,12 @@
 #define BL_DELIVERED(id, got, who, v) do { if (got) BL_EVENT(BL_TRACE_DELIVER, id, who, v); } while (0)
 #else
 #define BL_EVENT(k, w, h, v) ((void)0)
-#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(who))
+#define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(got), (void)(who), (void)(v))
 #endif
 
 
 static void minimal_b_Blink_init(minimal_b_Blink *self)
 {
-    self->i_pressed = 0;
-    self->f_pressed = 0;
     self->o_light = 0;
     self->s_light = 0;
     self->v_lit = 0;
@@ -25,14 +23,15 @@ static void minimal_b_Blink_init(minimal_b_Blink *self)
 }
 
 /* behavior Blink (tests/golden/c_minimal.bl:7): its rules, in source order */
-static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t index)
+static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t index, const minimal_sensors *in)
 {
     const minimal_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    (void)in;
     self->s_light = 0;
     /* on pressed (tests/golden/c_minimal.bl:12) */
-    if (self->f_pressed) {
-        const uint8_t l_p = self->i_pressed;
+    if (1) {
+        const uint8_t l_p = in->button;
         (void)l_p;
         if (l_p) {
             self->t_hold = (uint8_t)bl_at_least1(UINT32_C(5));
@@ -101,18 +100,8 @@ static BL_NOINLINE void minimal_step0_Blink(minimal_state *s, const minimal_sens
     (void)in;
     { /* Blink (tests/golden/c_minimal.bl:7) */
         minimal_b_Blink *self = &s->b_Blink;
-        { /* Blink.pressed */
-            uint8_t got = 0;
-            int32_t who = -1;
-            if (1) { /* button @0 */
-                self->i_pressed = in->button;
-                got = 1;
-                who = 0;
-            }
-            self->f_pressed = got;
-            BL_DELIVERED(0, got, who, self->i_pressed);
-        }
-        minimal_b_Blink_run(s, self, 0);
+        BL_DELIVERED(0, 1, 0, in->button); /* Blink.pressed */
+        minimal_b_Blink_run(s, self, 0, in);
     }
 }
 

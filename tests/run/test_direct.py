@@ -1,0 +1,88 @@
+"""Inputs read where their source keeps the message, and sent flags that are not tested where a
+message surely comes (emit_c.direct_inputs, surely_sent): the same actuators and the same trace
+events, field by field, as the reference build that latches every input (emit(plain=True)), with
+module switching, reset modules, suppression, delayed wires, handlers, elements and rings."""
+import ctypes
+import random
+
+import pytest
+
+from blc.binding import TRACE_FN, Controller, compile_to_library
+
+from .conftest import PROGRAMS, ROOT
+from .test_compilers import random_sensors
+
+
+def run(path, tmp, plain, seed, n, cflags=("-DBL_TRACE",), params=None):
+    lib, man, c_path = compile_to_library(str(path), str(tmp / ("plain" if plain else "opt")),
+                                          cflags=cflags, plain=plain)
+    c = Controller(lib, man)
+    events = []
+    if "-DBL_TRACE" in cflags:
+        def on_event(_user, ev):
+            e = ev.contents
+            events.append((e.tick, e.kind, e.what, e.who, e.value))
+        c._cb = TRACE_FN(on_event)
+        fn = getattr(c.lib, man["c"]["set_trace"])
+        fn.argtypes = [ctypes.c_void_p, TRACE_FN, ctypes.c_void_p]
+        fn(ctypes.addressof(c._state), c._cb, None)
+    rnd = random.Random(seed)
+    outs = []
+    for t in range(n):
+        if params and t % 40 == 0:
+            for name, values in params.items():
+                c.set_param(name, rnd.choice(values))
+        outs.append(c.tick(**random_sensors(c, rnd)))
+    return outs, events, open(c_path).read()
+
+
+def same(path, tmp, seed=11, n=400, params=None):
+    ref = run(path, tmp, True, seed, n, params=params)
+    got = run(path, tmp, False, seed, n, params=params)
+    for t, (x, y) in enumerate(zip(ref[0], got[0])):
+        assert x == y, (t, x, y)
+    assert len(ref[1]) == len(got[1])
+    for x, y in zip(ref[1], got[1]):
+        assert x == y, (x, y)
+    for flags in ((), ("-DBL_UNROLL=1",)):
+        assert run(path, tmp / "nt", False, seed, n, cflags=flags, params=params)[0] == ref[0]
+    return ref[2], got[2]
+
+
+def test_direct_program_ticks_as_the_reference(tmp_path):
+    same(PROGRAMS / "direct.bl", tmp_path, n=1500)
+
+
+def test_what_is_read_in_place():
+    from blc.driver import compile_ir
+    from blc.emit_c import Emitter
+    prog, rep = compile_ir(str(PROGRAMS / "direct.bl"))
+    assert prog is not None, rep.render()
+    e = Emitter(prog, "direct.bl")
+    got = {f"{b}.{p}" for b, p in e.direct_inputs()}
+    assert got == {
+        "Ctl.c", "SA.k", "SS.k", "SM.k", "SN.k",  # sensors
+        "RM.b", "RM.bd",       # switched reader, a source that sends every tick in no module
+        "RM.o", "MR.x",        # the reader's own module
+        "RM.kk", "R0.kk",
+        "RN.o",                # the reader's own reset module
+        "R0.a",                # SA.a starts at R0.a's 5: R0.ad (-2) and RR.a (0) keep a copy
+        "R0.mo", "R0.np",      # a source switched, a reset source that sends every tick
+        "R0.v1", "RR.e",       # elements
+        "RR.ring",             # a ring, from a table
+    }
+    # kept: RM.a (SA runs while RM is off), RM.od and RN.pd (a delayed message lost when the
+    # module stops), RM.np and RN.mo (another module), RN.b and R0.b (SA.b starts at RM.b's 4),
+    # R0.mod (init), R0.no and R0.nod (reset), R0.so (suppressed output)
+    assert Emitter(prog, "direct.bl", plain=True).direct_inputs() == {}
+
+
+@pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
+def test_programs_tick_as_the_reference(prog, tmp_path):
+    same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
+
+
+@pytest.mark.parametrize("prog", ["walk", "tripod", "stand"])
+def test_controllers_tick_as_the_reference(prog, tmp_path):
+    params = {"mg_only": [False, False, True]} if prog == "walk" else None
+    same(ROOT / "controllers" / f"{prog}.bl", tmp_path, n=600, params=params)
