@@ -479,7 +479,7 @@ class Emitter:
                             "fields": [self.decl(v.ty, v.name) for v in m.vars]})
         insts = [self.inst_struct(b) for b in p.behaviors]
         state = [f"{P}_params params;"] + ([f"{P}_sensors in;"] if p.delayed_sensors else []) + \
-            [f"{P}_actuators out;", "uint32_t tick;"]
+            [f"{P}_actuators out;", "uint32_t tick;"] + (["uint8_t ticked;"] if self.uses_ticked() else [])
         nm = len(p.modules)
         if nm:
             state += [f"uint8_t mod_active[{nm}];", f"uint8_t mod_on[{nm}];",
@@ -673,6 +673,18 @@ class Emitter:
             return False
         return self.always_sent(src.name, src.port)
 
+    def surely_sent_late(self, src: ir.Source) -> bool:
+        """A delayed wire from src carries a message in every tick but the first: an output with
+        no node that its behavior, in no module (so it runs every tick), sends whenever it
+        runs. Its sent flag is the state's `ticked` (0 until the end of tick 0)."""
+        if self.plain or src.kind != "out" or (src.name, src.index, src.port) in self.p.out_sinks:
+            return False
+        return self.behs[src.name].module is None and self.always_sent(src.name, src.port)
+
+    def uses_ticked(self) -> bool:
+        return any(self.surely_sent_late(ir.Source("out", bn, i, pt))
+                   for (bn, i, pt) in self.p.delayed_outputs)
+
     def module_resets(self, name) -> bool:
         return name is not None and any(m.name == name and m.reset for m in self.p.modules)
 
@@ -783,10 +795,13 @@ class Emitter:
                 else:
                     ref = self.inst_ref(S.name, src.index)
                 el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
+                late = delayed and self.surely_sent_late(src)
                 if delayed and (src.name, src.index, src.port) not in self.direct_delayed():
-                    forms.append((f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"))
+                    forms.append(("s->ticked" if late else f"{ref}.ds_{src.port}",
+                                  f"{ref}.d_{src.port}{el}"))
                 else:
                     sent = "1" if self.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
+                    sent = "s->ticked" if late else sent
                     forms.append((sent, f"{ref}.o_{src.port}{el}"))
             slots.append(self.slots)
         self.slots = None
@@ -1073,6 +1088,8 @@ class Emitter:
     def init_body(self) -> list[str]:
         P, p = self.P, self.p
         L = [f"    {P}_params_default(&s->params);", "    s->tick = 0u;"]
+        if self.uses_ticked():
+            L.append("    s->ticked = 0;")
         if p.delayed_sensors:
             L += [f"    s->in.{n} = {self.zero(t)};" for n, t, _s in p.sensors]
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = 0;"]
@@ -1106,9 +1123,11 @@ class Emitter:
             return "1", f"s->in.{src.name}{sub}"
         ref = self.inst_ref(src.name, src.index)
         el = "" if src.elem is None else f".v[{self.slot(src.elem)}]"
+        late = delayed and self.surely_sent_late(src)
         if delayed and (src.name, src.index, src.port) not in self.direct_delayed():
-            return f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
+            return "s->ticked" if late else f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
         sent = "1" if self.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
+        sent = "s->ticked" if late else sent
         return sent, f"{ref}.o_{src.port}{el}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
@@ -1329,6 +1348,11 @@ class Emitter:
                 unrolled = []
                 for block in segment:
                     unrolled += self.block_code(block, ids)
+                if len(segment[0]) >= 2:
+                    # a step that runs several behaviors keeps more addresses live across
+                    # iterations than an 8-bit CPU has registers for: written out always
+                    # (walk on the 2560: Gesture and Servo, 820 cycles a tick for 1.4 KB)
+                    return unrolled
                 return ["#if BL_UNROLL"] + unrolled + ["#else"] + rolled + ["#endif"]
         L = []
         for block in segment:
@@ -1509,4 +1533,6 @@ class Emitter:
             if m.vars:
                 L.append(f"    s->m_{m.name}.prev = s->m_{m.name}.cur;")
         L += ["    /* 7. write the actuators */", "    *out = s->out;", "    s->tick++;"]
+        if self.uses_ticked():
+            L.append("    s->ticked = 1; /* a delayed wire from an output sent every tick carries one from now on */")
         return L

@@ -29,9 +29,11 @@
 #endif
 
 /* BL_UNROLL 1 compiles the instances of a replicated behavior one by one in each tick's
- * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. For
- * walk.bl on an ATmega2560 with avr-gcc -Os: about 2.3k cycles a tick fewer (of 23.5k), and
- * about 5.8 KB more flash. */
+ * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. A
+ * loop whose step runs several behaviors (instance k of each) is written out whatever
+ * BL_UNROLL says: its step keeps more addresses live than an 8-bit CPU has registers. For
+ * walk.bl on an ATmega2560 with avr-gcc -Os: about 280 cycles a tick fewer (of 19.1k), and
+ * about 1.8 KB more flash. */
 #ifndef BL_UNROLL
 #define BL_UNROLL 0
 #endif

@@ -75,6 +75,11 @@ def test_what_is_read_in_place():
     # module stops), RM.np and RN.mo (another module), RN.b and R0.b (SA.b starts at RM.b's 4),
     # R0.mod (init), R0.no and R0.nod (reset), R0.so (suppressed output)
     assert Emitter(prog, "direct.bl", plain=True).direct_inputs() == {}
+    # SA sends b in every tick and runs in every tick: a delayed wire from it carries a message
+    # in every tick but the first, whatever its flags say
+    from blc.emit_c import emit
+    c, _h = emit(prog, "direct.h", "direct.bl")
+    assert "s->ticked" in c and "s->ticked" not in emit(prog, "direct.h", "direct.bl", plain=True)[0]
 
 
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
