@@ -21,7 +21,7 @@ except ControllerError:
     HAVE_BLC = False
 pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
 
-LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active")
+LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing")
 
 
 @pytest.fixture(scope="module")
@@ -198,3 +198,15 @@ def test_cliff_avoidance_stops_short_of_a_cliff(walk):
     assert r["pos"][:, 0].max() < 0.30                # the body centre never passes the edge
     tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
     assert tilt.max() < 45.0
+
+
+def test_steps_anticipation_tells_a_step_from_a_wall(walk):
+    """5: whiskers at an 8 cm step's face (below the front IR beams) are a step to climb: wall avoidance
+    does not count them, and once a front leg stands on the top the robot is climbing (the light); a
+    wall, which the IR sensors see, is counted (wall avoidance's light) and never climbed."""
+    r = Run(walk, Scenario("step_up", {"h": 0.08, "at": 0.30}, seed=0, noise=1.0)).run(6.0)
+    assert any(b & 8 for b in r["body_reflexes"])                  # the whiskers met the face
+    assert not any(b & 16 for b in r["body_reflexes"])             # ... and wall avoidance let it be
+    assert r["climbing"].any()
+    r = Run(walk, Scenario("wall", {"dist": 0.05, "angle": 20.0})).run(6.0)
+    assert any(b & 16 for b in r["body_reflexes"]) and not r["climbing"].any()
