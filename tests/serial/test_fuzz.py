@@ -113,27 +113,26 @@ def frames(prog):
     return st.lists(st.one_of(good, good, other, noise, damaged, command, command), max_size=12).map(b"".join)
 
 
-def test_c_and_python_decoders_agree(clib):
-    lib, prog = clib
-
-    @settings(max_examples=500, deadline=None)
+def agree(lib, prog, examples: int) -> None:
+    """Random streams through the C decoder `lib` and the Python one: the same frames, counters
+    and overrides."""
+    @settings(max_examples=examples, deadline=None)
     @given(frames(prog))
     def check(data):
         assert c_feed(lib, prog, data) == py_feed(prog, data)
     check()
+
+
+def test_c_and_python_decoders_agree(clib):
+    lib, prog = clib
+    agree(lib, prog, 500)
 
 
 def test_portable_byte_order_agrees(gen):
     # bl_serial.c copies scalars as they are on a little-endian machine; the shifts it uses
     # elsewhere, built here by hiding the byte order, must give the same bytes
     out, prog = gen
-    lib = load(out, ["-U__BYTE_ORDER__"], "libfuzzrx_portable.so")
-
-    @settings(max_examples=150, deadline=None)
-    @given(frames(prog))
-    def check(data):
-        assert c_feed(lib, prog, data) == py_feed(prog, data)
-    check()
+    agree(load(out, ["-U__BYTE_ORDER__"], "libfuzzrx_portable.so"), prog, 150)
 
 
 def test_command_frames_are_checked_whole(clib):
