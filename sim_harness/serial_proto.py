@@ -5,9 +5,10 @@ import json
 from dataclasses import dataclass, field
 
 VERSION = 1
-HELLO, SENSORS, ACTUATORS, COMMAND = 0x01, 0x02, 0x03, 0x04
+HELLO, SENSORS, ACTUATORS, COMMAND, STATUS = 0x01, 0x02, 0x03, 0x04, 0x05
 HEADER, CRC = 3, 2
 HELLO_SIZE = 40
+STATUS_SIZE = 48     # a STATUS reply: the 12 COUNTERS, u32 each
 ACT_PREFIX = 3
 FLAG_SAFE = 0x01
 ROLE_CONTROLLER, ROLE_ROBOT, ROLE_ONBOARD = 0, 1, 2
@@ -15,6 +16,18 @@ F_BOOL = 0x01
 CMD_CLEAR = 0x01
 CMD_ENTRY = 3        # index u16, size u8, then the value
 COUNTERS = ("frames", "cobs", "crc", "length", "overrun", "type", "dup", "order", "gap", "value", "hello", "field")
+
+
+def status_payload(count: dict) -> bytes:
+    """A STATUS reply: a receiver's counters, u32 little-endian each, in COUNTERS' order (saturated)."""
+    return b"".join(min(count.get(k, 0), 0xFFFFFFFF).to_bytes(4, "little") for k in COUNTERS)
+
+
+def status_counts(payload: bytes) -> dict | None:
+    """The counters of a STATUS reply (a later version may append more), or None when it is too short."""
+    if len(payload) < STATUS_SIZE:
+        return None
+    return {k: int.from_bytes(payload[4 * i:4 * i + 4], "little") for i, k in enumerate(COUNTERS)}
 
 
 class ProtocolError(Exception):
@@ -339,7 +352,8 @@ class Program:
     @property
     def max_frame(self) -> int:
         """The longest decoded frame either way, header and CRC included."""
-        return HEADER + CRC + max(HELLO_SIZE, self.sensors.wire_size, ACT_PREFIX + self.actuators.wire_size)
+        return HEADER + CRC + max(HELLO_SIZE, STATUS_SIZE, self.sensors.wire_size,
+                                  ACT_PREFIX + self.actuators.wire_size)
 
     def hello(self, role: int) -> bytes:
         p = bytes([VERSION, role]) + self.tick_hz.to_bytes(2, "little")

@@ -24,7 +24,7 @@ class Remote:
     def __init__(self, manifest: dict, name: str):
         self.manifest, self.name = manifest, name
         self.tick_hz = int(manifest["tick_hz"])
-        self.sensor_names = [f["name"] for f in manifest["sensors"]["fields"]]
+        self.sensor_names = [f["name"] for f in manifest["sensors"]["fields"] if f["name"] in SENSOR_SHAPES]
 
     def reset(self) -> None:
         pass
@@ -36,13 +36,17 @@ def _scale(t: dict) -> float:
     return float(2 ** t["frac_bits"]) if t["kind"] == "fixed" else 1.0
 
 
-def sensor_fields(manifest: dict) -> list:
-    """(name, fixed-point scale) of each sensor the program reads; all must be the robot's."""
+def sensor_fields(manifest: dict, log=None) -> list:
+    """(name, fixed-point scale) of each sensor the program reads that the robot has. One it lacks
+    reads 0, as on the relay firmware (whose HAL reads only what the board has): a host's
+    `--command` may set it (a mode, a setpoint); it is named on `log`."""
     out = []
     for f in manifest["sensors"]["fields"]:
         if f["name"] not in SENSOR_SHAPES:
-            raise ControllerError(f"the program reads sensor `{f['name']}`, which the simulated "
-                                  f"Genghis II does not have")
+            if log is not None:
+                print(f"serial-robot: the simulated Genghis II has no sensor `{f['name']}`: it reads 0 "
+                      f"(a host's --command can set it)", file=log)
+            continue
         out.append((f["name"], _scale(f["type"])))
     return out
 
@@ -153,6 +157,7 @@ class SerialRobot:
         self.count = self.rx.count
         self.act_seq = sp.Seq(self.count)
         self.tx_seq = 0
+        self.status_seq = 0
         # lockstep: step only on a command computed from the newest reading (or the safe posture);
         # a command from an older one (the host ticked before that reading came) gets the
         # reading again instead
@@ -163,7 +168,7 @@ class SerialRobot:
         self.refused = 0
         self.k = 0
         self.max_ticks, self.done = 0, False
-        self._fields = sensor_fields(manifest)
+        self._fields = sensor_fields(manifest, log)
         acts = {f["name"]: f for f in manifest["actuators"]["fields"]}
         for req in ("alpha", "beta"):
             if req not in acts:
@@ -244,6 +249,13 @@ class SerialRobot:
                     self.done = True
                     return out
                 out += self.next_sensor_frame()
+            elif ftype == sp.STATUS:
+                # a host asking for this end's counters (a request is empty); its own stream of seq
+                if payload:
+                    self.count["length"] += 1
+                    continue
+                out += sp.encode_frame(sp.STATUS, self.status_seq & 0xFFFF, sp.status_payload(self.count))
+                self.status_seq += 1
             elif ftype == sp.SENSORS:
                 self.count["type"] += 1
             else:

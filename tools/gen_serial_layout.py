@@ -41,22 +41,26 @@ def kind_code(t: dict) -> tuple:
         return ("i" if t["signed"] else "u"), 0
     if k == "fixed":
         return ("q" if t["storage"][0] == "i" else "Q"), t["frac_bits"]
-    return "u", 0        # enum: its number
+    return "e", 0        # enum: a member's name, or its number
 
 
 def names_c(layout) -> list:
     sc = layout.scalars
     lines = ["/* each sensor scalar's name, in wire order (its COMMAND index), for a host's `--command NAME=VALUE`:",
-             " * kind i/u integer (an enum: its number), b bool, f float, q/Q fixed point (signed/unsigned",
-             " * storage) with frac fraction bits */",
+             " * kind i/u integer, e enum (members: `Name=number` each, space-separated), b bool, f float,",
+             " * q/Q fixed point (signed/unsigned storage) with frac fraction bits */",
              "#ifdef BL_PROG_WANT_NAMES",
-             "typedef struct bl_prog_scalar_name { const char *name; char kind; uint8_t frac; } bl_prog_scalar_name;",
+             "typedef struct bl_prog_scalar_name { const char *name; char kind; uint8_t frac; const char *members; }",
+             "    bl_prog_scalar_name;",
              "static const bl_prog_scalar_name bl_prog_sensor_names[] = {"]
     if not sc:
-        lines.append('    {"", 0, 0}')
+        lines.append('    {"", 0, 0, ""}')
     for s_ in sc:
         k, frac = kind_code(s_.type)
-        lines.append(f'    {{"{s_.name}", \'{k}\', {frac}}},')
+        members = ""
+        if k == "e":
+            members = " ".join(f"{n}={v}" for n, v in sorted(s_.type["values"].items(), key=lambda kv: kv[1]))
+        lines.append(f'    {{"{s_.name}", \'{k}\', {frac}, "{members}"}},')
     lines += ["};", "#endif"]
     return lines
 

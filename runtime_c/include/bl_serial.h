@@ -18,10 +18,12 @@
 #define BL_SER_SENSORS 0x02u     /* robot -> controller: one tick's sensor readings */
 #define BL_SER_ACTUATORS 0x03u   /* controller -> robot: ack, flags, one tick's actuator values */
 #define BL_SER_COMMAND 0x04u     /* controller -> on-board robot: overrides of sensor scalars (below) */
+#define BL_SER_STATUS 0x05u      /* controller -> robot: empty, a request; robot -> controller: its counters */
 
 #define BL_SER_HEADER 3u         /* type u8, seq u16 */
 #define BL_SER_CRC 2u            /* CRC-16/CCITT-FALSE of header + payload, little-endian */
 #define BL_SER_HELLO_SIZE 40u    /* version, role, tick_hz u16, sensors u16, actuators u16, hash[32] */
+#define BL_SER_STATUS_SIZE 48u   /* the 12 counters of bl_ser_counters, u32 each, in its order */
 #define BL_SER_ACT_PREFIX 3u     /* ack u16, flags u8, then the actuators' wire bytes */
 #define BL_SER_FLAG_SAFE 0x01u   /* these actuator values are the program's safe posture */
 #define BL_SER_ROLE_CONTROLLER 0u
@@ -118,6 +120,11 @@ void bl_ser_hello_pack(uint8_t *dst, uint8_t role, uint16_t tick_hz, uint16_t se
                        uint16_t actuators_wire, const uint8_t hash[32]);
 int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, uint16_t sensors_wire,
                        uint16_t actuators_wire, const uint8_t hash[32]);
+
+/* A STATUS reply's payload (BL_SER_STATUS_SIZE bytes): the counters, in bl_ser_counters' order.
+ * unpack takes a payload of at least that size (a later version may append) and returns 0, else -1. */
+void bl_ser_status_pack(const bl_ser_counters *c, uint8_t *dst);
+int bl_ser_status_unpack(const uint8_t *payload, uint16_t len, bl_ser_counters *c);
 
 /* The number of scalars a layout carries (the COMMAND's indices are 0 .. this - 1). */
 uint16_t bl_ser_scalars(const bl_ser_layout *l);

@@ -10,7 +10,8 @@
  * After every tick it drives the servos and sends an ACTUATORS frame (telemetry; ack = the
  * sensor frame's seq, or its own tick count). A HELLO is answered with this build's hello (role
  * on board). A COMMAND frame overrides single sensor scalars (the HAL's reading, or a SENSORS
- * frame's) until it or another clears them: how a host sets cmd_speed and the like.
+ * frame's) until it or another clears them: how a host sets cmd_speed and the like. A STATUS
+ * request is answered with the receive counters.
  * GPIOR0 is 1 while the program ticks, so a simulator can count a tick's cycles exactly.
  * (avr_relay.c is the other firmware: the program runs on a PC, the board relays.)
  */
@@ -32,7 +33,7 @@ static bl_ser_counters cnt;
 static uint8_t rxbuf[ENC_MAX];
 static uint8_t scratch[BL_PROG_MAX_FRAME];
 static uint8_t enc[ENC_MAX];
-static uint16_t tx_seq, own_ticks, sens_last, cmd_last;
+static uint16_t tx_seq, own_ticks, sens_last, cmd_last, status_seq;
 static uint8_t sens_have, cmd_have;
 static uint16_t quiet = 0;    /* ticks since the last good SENSORS frame; starts listening */
 static BL_PROG_SENSORS ovr;   /* the COMMAND overrides: values, and one bit a sensor scalar */
@@ -83,6 +84,15 @@ static void on_frame(const bl_ser_frame *f)
         if (bl_ser_command_check(&bl_prog_sensors_layout, f->payload, f->len, &cnt) == 0
             && bl_ser_seq_accept(&cmd_last, &cmd_have, f->seq, &cnt))
             bl_ser_command_apply(&bl_prog_sensors_layout, f->payload, f->len, &ovr, ovr_mask);
+    } else if (f->type == BL_SER_STATUS) {
+        /* a host asking for the counters (a request is empty); a seq stream of its own, so the
+         * telemetry's stays gap-free */
+        if (f->len != 0) {
+            cnt.length++;
+        } else {       /* packed where send() puts the payload: no buffer of its own */
+            bl_ser_status_pack(&cnt, scratch + BL_SER_HEADER);
+            send(BL_SER_STATUS, status_seq++, scratch + BL_SER_HEADER, BL_SER_STATUS_SIZE);
+        }
     } else {
         cnt.type++;
     }

@@ -6,7 +6,8 @@
  * firmware". Once a host's matching HELLO came, each tick (Timer1 at the program's rate) it reads
  * the sensors through the HAL and sends a SENSORS frame; each new (by seq) good ACTUATORS frame
  * goes to the servos at once. With no good ACTUATORS frame for BL_FW_RELAY_TIMEOUT_MS it drives
- * the program's safe posture itself, as it does from power-up until the first command.
+ * the program's safe posture itself, as it does from power-up until the first command. A STATUS
+ * request is answered with the receive counters.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -29,7 +30,7 @@ static bl_ser_counters cnt;
 static uint8_t rxbuf[ENC_MAX];
 static uint8_t scratch[BL_PROG_MAX_FRAME];
 static uint8_t enc[ENC_MAX];
-static uint16_t sens_seq, act_last;
+static uint16_t sens_seq, act_last, status_seq;
 static uint8_t act_have, linked;
 static uint16_t quiet = (uint16_t)TIMEOUT_TICKS;   /* ticks since the last good command: safe at start */
 
@@ -70,6 +71,14 @@ static void on_frame(const bl_ser_frame *f)
             act = a;
             bl_hal_servos(&act);
             quiet = 0;
+        }
+    } else if (f->type == BL_SER_STATUS) {
+        /* a host asking for the counters (a request is empty): answered linked or not */
+        if (f->len != 0) {
+            cnt.length++;
+        } else {       /* packed where send() puts the payload: no buffer of its own */
+            bl_ser_status_pack(&cnt, scratch + BL_SER_HEADER);
+            send(BL_SER_STATUS, status_seq++, scratch + BL_SER_HEADER, BL_SER_STATUS_SIZE);
         }
     } else {
         cnt.type++;

@@ -289,6 +289,27 @@ int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, u
 
 /* ---- COMMAND: overrides of single scalars --------------------------------------------------- */
 
+/* the counters' places in bl_ser_counters, in wire order (its declaration order) */
+static const uint8_t status_fields[BL_SER_STATUS_SIZE / 4u] = {
+    offsetof(bl_ser_counters, frames), offsetof(bl_ser_counters, cobs), offsetof(bl_ser_counters, crc),
+    offsetof(bl_ser_counters, length), offsetof(bl_ser_counters, overrun), offsetof(bl_ser_counters, type),
+    offsetof(bl_ser_counters, dup), offsetof(bl_ser_counters, order), offsetof(bl_ser_counters, gap),
+    offsetof(bl_ser_counters, value), offsetof(bl_ser_counters, hello), offsetof(bl_ser_counters, field)};
+
+void bl_ser_status_pack(const bl_ser_counters *c, uint8_t *dst)
+{
+    uint8_t i;
+    for (i = 0; i < BL_SER_STATUS_SIZE / 4u; i++) put_le(dst + 4u * i, (const uint8_t *)c + status_fields[i], 4);
+}
+
+int bl_ser_status_unpack(const uint8_t *payload, uint16_t len, bl_ser_counters *c)
+{
+    uint8_t i;
+    if (len < BL_SER_STATUS_SIZE) return -1;
+    for (i = 0; i < BL_SER_STATUS_SIZE / 4u; i++) get_le((uint8_t *)c + status_fields[i], payload + 4u * i, 4);
+    return 0;
+}
+
 uint16_t bl_ser_scalars(const bl_ser_layout *l)
 {
     uint16_t i, n = 0;

@@ -45,6 +45,10 @@ typedef struct host {
     bl_ser_counters c;
     /* the host's own: ticks, ticks without a new sensor frame, deadlines missed, safe entries */
     unsigned long ticks, stale, late, safe_entries, skipped, write_errors;
+    /* the robot's receive counters, from its last STATUS reply (status_got: replies so far) */
+    bl_ser_counters robot;
+    unsigned long status_got;
+    int status_print;       /* print the next reply as it comes (SIGUSR1) */
 } host;
 
 static int64_t now_ns(void)
@@ -66,7 +70,8 @@ static void usage(FILE *to)
             "  --ticks N         stop after N ticks (default 0: until SIGINT or SIGTERM)\n"
             "  --trace FILE      log every frame sent and received, one line each, for replay\n"
             "  --command N=V     the program reads V for sensor scalar N (e.g. cmd_speed=50, whisker[1]=1;\n"
-            "                    a fixed-point value as a real, an enum as its number); N= drops it again.\n"
+            "                    a fixed-point value as a real, an enum member by name or number); N= drops it\n"
+            "                    again.\n"
             "                    Applied here before each tick when the robot relays; sent to the robot\n"
             "                    in COMMAND frames when it runs the program on board\n"
             "  --commands-stdin  read more of them from stdin, one line at a time (`clear` drops all)\n"
@@ -74,8 +79,8 @@ static void usage(FILE *to)
             "  --quiet           no progress messages, only errors and the final counters\n"
             "  --help            this text\n"
             "\n"
-            "SIGUSR1 prints the fault counters; SIGINT/SIGTERM send the safe posture (on board: drop the\n"
-            "commands), then exit.\n"
+            "SIGUSR1 prints the fault counters, and the robot's once its STATUS reply comes. SIGINT/SIGTERM\n"
+            "send the safe posture (on board: drop the commands), then print both, and exit.\n"
             "Exit status: 0 done, 2 usage, 3 device error, 4 no hello, 5 the robot runs another program.\n",
             BL_PROG_NAME, (unsigned)BL_PROG_TICK_HZ);
 }
@@ -199,6 +204,32 @@ static void print_counters(const host *h, FILE *to)
     fflush(to);
 }
 
+static void print_robot(const host *h, FILE *to)
+{
+    const bl_ser_counters *c = &h->robot;
+    fprintf(to,
+            "blc-host: robot: frames %lu cobs %lu crc %lu length %lu overrun %lu type %lu dup %lu order %lu "
+            "gap %lu value %lu hello %lu field %lu\n",
+            (unsigned long)c->frames, (unsigned long)c->cobs, (unsigned long)c->crc, (unsigned long)c->length,
+            (unsigned long)c->overrun, (unsigned long)c->type, (unsigned long)c->dup, (unsigned long)c->order,
+            (unsigned long)c->gap, (unsigned long)c->value, (unsigned long)c->hello, (unsigned long)c->field);
+    fflush(to);
+}
+
+/* A STATUS reply: the robot's counters. */
+static void on_status(host *h, const bl_ser_frame *f)
+{
+    if (bl_ser_status_unpack(f->payload, f->len, &h->robot) != 0) {
+        h->c.length++;
+        return;
+    }
+    h->status_got++;
+    if (h->status_print) {
+        h->status_print = 0;
+        print_robot(h, stderr);
+    }
+}
+
 /* Reads what is there; calls back for each good frame. Returns -1 when the device went away. */
 typedef void (*frame_fn)(host *h, const bl_ser_frame *f, void *user);
 
@@ -293,6 +324,7 @@ static void on_frame(host *h, const bl_ser_frame *f, void *user)
 {
     link_state *ls = (link_state *)user;
     if (ls->hs.got != 1) on_hello_frame(h, f, &ls->hs);
+    else if (f->type == BL_SER_STATUS) on_status(h, f);
     else if (ls->hs.role == BL_SER_ROLE_ONBOARD) on_telemetry(h, f, user);
     else on_tick_frame(h, f, ls->tick_input);
 }
@@ -305,9 +337,38 @@ typedef struct overrides {
     int changed;
 } overrides;
 
-static int store_scalar(uint8_t *dst, char kind, uint8_t frac, uint8_t size, const char *text)
+/* An enum's member by name (`Walk`, or `Mode.Walk`) or number in `members` ("Idle=0 Walk=1 ..."):
+ * its number as text into num (of n bytes); 0, or -1 when there is no such member. */
+static int enum_member(const char *members, const char *text, char *num, size_t n)
 {
-    char *end;
+    const char *dot = strchr(text, '.'), *m = members;
+    size_t len;
+    if (dot) text = dot + 1;
+    len = strlen(text);
+    while (*m) {
+        const char *eq = strchr(m, '='), *sp = strchr(m, ' ');
+        size_t w = sp ? (size_t)(sp - eq - 1) : strlen(eq + 1);
+        if (((size_t)(eq - m) == len && !strncmp(m, text, len)) || (w == len && !strncmp(eq + 1, text, len))) {
+            if (w >= n) return -1;
+            memcpy(num, eq + 1, w);
+            num[w] = 0;
+            return 0;
+        }
+        if (!sp) break;
+        m = sp + 1;
+    }
+    return -1;
+}
+
+static int store_scalar(uint8_t *dst, char kind, uint8_t frac, uint8_t size, const char *members, const char *text)
+{
+    char *end, num[24];
+    if (kind == 'e') {
+        /* a member's name, or its number */
+        if (enum_member(members, text, num, sizeof num) != 0) return -1;
+        text = num;
+        kind = 'u';
+    }
     if (kind == 'f' || kind == 'q' || kind == 'Q') {
         double v = strtod(text, &end);
         if (end == text || *end) return -1;
@@ -387,8 +448,13 @@ static int set_command(overrides *o, const char *text, const char *from)
         o->mask[i / 8u] &= (uint8_t)~(1u << (i % 8u));
     } else {
         if (store_scalar((uint8_t *)&o->values + off, bl_prog_sensor_names[i].kind, bl_prog_sensor_names[i].frac,
-                         size, eq + 1) != 0) {
-            fprintf(stderr, "error: %s: `%s` is not a value of sensor %s\n", from, eq + 1, bl_prog_sensor_names[i].name);
+                         size, bl_prog_sensor_names[i].members, eq + 1) != 0) {
+            if (bl_prog_sensor_names[i].kind == 'e')
+                fprintf(stderr, "error: %s: `%s` is not a value of sensor %s (its members: %s)\n", from, eq + 1,
+                        bl_prog_sensor_names[i].name, bl_prog_sensor_names[i].members);
+            else
+                fprintf(stderr, "error: %s: `%s` is not a value of sensor %s\n", from, eq + 1,
+                        bl_prog_sensor_names[i].name);
             return -1;
         }
         o->mask[i / 8u] |= (uint8_t)(1u << (i % 8u));
@@ -471,6 +537,30 @@ static void on_telemetry(host *h, const bl_ser_frame *f, void *user)
     h->ticks++;        /* on board, a tick is one the robot reported */
 }
 
+/* Asks the robot for its counters; the reply is printed when it comes. */
+static void ask_status(host *h)
+{
+    h->status_print = 1;
+    send_frame(h, BL_SER_STATUS, NULL, 0);
+}
+
+/* At a stop: the robot's counters, waited for up to ms; printed, or said missing. */
+static void final_status(host *h, link_state *ls, long ms)
+{
+    unsigned long before = h->status_got;
+    int64_t end = now_ns() + (int64_t)ms * 1000000;
+    h->status_print = 0;
+    send_frame(h, BL_SER_STATUS, NULL, 0);
+    while (h->status_got == before) {
+        struct pollfd pf = {h->fd, POLLIN, 0};
+        int64_t left = end - now_ns();
+        if (left <= 0 || poll(&pf, 1, (int)((left + 999999) / 1000000)) < 0) break;
+        if (drain(h, on_frame, ls) < 0) break;
+    }
+    if (h->status_got != before) print_robot(h, stderr);
+    else fprintf(stderr, "blc-host: robot: no STATUS reply in %ld ms (a robot of an older build?)\n", ms);
+}
+
 static void sleep_until(int64_t t)
 {
     struct timespec ts;
@@ -504,9 +594,10 @@ static int run_onboard(host *h, link_state *ls, telemetry *tm, overrides *o, con
             silent = 0;
             seen = 1;
             last_good = t;
-        } else {
+        } else if (seen) {
+            /* (the robot starts ticking on its own 0.5 s after its last SENSORS frame: neither
+             * stale ticks nor a warning before its first telemetry) */
             h->stale++;
-            /* (the robot starts ticking on its own 0.5 s after its last SENSORS frame: no warning before) */
             if (seen && !silent && (t - last_good) / 1000000 >= timeout_ms) {
                 silent = 1;
                 h->safe_entries++;
@@ -524,6 +615,7 @@ static int run_onboard(host *h, link_state *ls, telemetry *tm, overrides *o, con
         if (report_request) {
             report_request = 0;
             print_counters(h, stderr);
+            ask_status(h);
         }
         next += period;
         t = now_ns();
@@ -538,6 +630,7 @@ static int run_onboard(host *h, link_state *ls, telemetry *tm, overrides *o, con
     if (!quiet)
         fprintf(stderr, "blc-host: %s: dropped the commands; stopping\n",
                 stop_signal == SIGINT ? "SIGINT" : stop_signal == SIGTERM ? "SIGTERM" : "done");
+    final_status(h, ls, 200);
     return 0;
 }
 
@@ -741,6 +834,7 @@ int main(int argc, char **argv)
         if (report_request) {
             report_request = 0;
             print_counters(&h, stderr);
+            ask_status(&h);
         }
         next += period;
         t = now_ns();
@@ -760,6 +854,7 @@ stop:
         if (!quiet)
             fprintf(stderr, "blc-host: %s: sent the safe posture; stopping\n",
                     stop_signal == SIGINT ? "SIGINT" : stop_signal == SIGTERM ? "SIGTERM" : "done");
+        final_status(&h, &ls, 200);
     }
 done:
     print_counters(&h, stderr);

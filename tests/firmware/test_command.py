@@ -40,10 +40,11 @@ def test_commands_steer_the_program_on_board(built, tmp_path):
     fw = fsim.PtyFirmware(built["runner"], built["elf"], str(tmp_path / "events.log"), seconds=60, adc=ADC)
     trace = str(tmp_path / "trace.txt")
     host = subprocess.Popen([built["host"], "--ticks", "250", "--command", "cmd_speed=50", "--command", "cmd_gait=2",
+                             "--command", "cmd_mode=Reverse",
                              "--commands-stdin", "--trace", trace, fw.path],
                             stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     fsim.wait_lines(trace, 100, what="", timeout=30)     # telemetry coming (the trace: a line a frame)
-    host.stdin.write("cmd_speed=-30 cmd_turn=7 whisker[1]=1\n")     # whisker 1 reads open: override it
+    host.stdin.write("cmd_speed=-30 cmd_turn=7 whisker[1]=1 cmd_mode=Mode.Fast\n")   # whisker 1 reads open: override it
     host.stdin.flush()
     _o, err = host.communicate(timeout=60)
     time.sleep(1.0)                                      # some ticks after the stop dropped the commands
@@ -53,6 +54,10 @@ def test_commands_steer_the_program_on_board(built, tmp_path):
     words = [ln for ln in err.splitlines() if ln.startswith("blc-host: ticks")][-1].replace("|", "").split()[1:]
     c = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
     assert c["ticks"] >= 250 and not any(c[k] for k in ("crc", "cobs", "length", "type", "value", "field"))
+    # the firmware's own counters, from its STATUS reply at the stop: every COMMAND frame taken
+    words = [ln for ln in err.splitlines() if ln.startswith("blc-host: robot: frames")][-1].split()[2:]
+    robot = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+    assert robot["frames"] > 20 and not any(v for k, v in robot.items() if k != "frames"), robot
 
     hello = [p for _c, t, _s, p in log.frames(log.tx) if t == sp.HELLO]
     assert hello and hello[0][1] == sp.ROLE_ONBOARD
@@ -75,6 +80,8 @@ def test_commands_steer_the_program_on_board(built, tmp_path):
         if key != states[-1][1]:
             states.append((cyc, key, dict(ov.values)))
     assert len(states) == 4, states     # the first set, the stdin line, the stop's clear
+    i_mode = [s_.name for s_ in prog.sensors.scalars].index("cmd_mode")    # an enum, set by name
+    assert states[1][2][i_mode] == b"\x02" and states[2][2][i_mode] == b"\x01", states
     states[0] = (0, b"", {})
 
     hal = prog.sensors.zeros()
@@ -126,3 +133,16 @@ def test_commands_steer_the_program_on_board(built, tmp_path):
     beta1 = [int(prog.actuators.unpack(bytes(p[sp.ACT_PREFIX:]))["beta"][1]) for p in telemetry]
     s1, s2 = switches[1:3]
     assert (beta1[s1 - 1], beta1[s2 - 1], beta1[-1]) == (200, 250, 0), switches
+
+
+def test_enum_commands_by_name_or_number(built):
+    # a member's name (`Fast`, `Mode.Fast`) or its number; anything else is refused before the
+    # device is opened, with the members listed
+    for ok in ("cmd_mode=Fast", "cmd_mode=Mode.Reverse", "cmd_mode=0"):
+        p = subprocess.run([built["host"], "--command", ok, "/dev/null"], capture_output=True, text=True, timeout=10)
+        assert p.returncode == 3 and "not a serial device" in p.stderr, (ok, p.stderr)
+    for bad in ("cmd_mode=Slow", "cmd_mode=3", "cmd_mode=Mode.", "cmd_mode=-1"):
+        p = subprocess.run([built["host"], "--command", bad, "/dev/null"], capture_output=True, text=True, timeout=10)
+        assert p.returncode == 2, (bad, p.stderr)
+        assert f"`{bad.split('=')[1]}` is not a value of sensor cmd_mode (its members: Still=0 Fast=1 Reverse=2)" \
+            in p.stderr, p.stderr

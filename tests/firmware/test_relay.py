@@ -149,6 +149,10 @@ def test_board_header_moves_the_pins(built, tmp_path):
                        timeout=60)
     log = fw.finish()
     assert h.returncode == 0, h.stderr
+    # the relay's counters, from its STATUS reply at the stop: 60 commands and more, no faults
+    words = [ln for ln in h.stderr.splitlines() if ln.startswith("blc-host: robot: frames")][-1].split()[2:]
+    robot = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+    assert robot["frames"] > 60 and not any(v for k, v in robot.items() if k != "frames"), robot
     prog = built["prog"]
     want = prog.sensors.zeros()
     want["force_beta"] = [(ADC[k] - 512) * 2 for k in range(6)]
@@ -161,3 +165,54 @@ def test_board_header_moves_the_pins(built, tmp_path):
         assert not log.pulses(port, bit), (port, bit)
     moved = [w for port, bit in fsim.SERVO_PINS["mega"] for _s, w in log.pulses(port, bit) if abs(w - 1499.3) > 2]
     assert len(moved) > 20                          # the host's commands reached these pins
+
+
+@pytest.mark.parametrize("image", ["elf", "onboard"])
+def test_firmware_reports_its_counters(built, tmp_path, image):
+    # a STATUS request is answered with the receiver's counters: a host can read what a robot's
+    # end of the line saw. Frames with a wrong CRC, of an unknown type, of a wrong length (a
+    # command or reading of the wrong size, a STATUS request with a payload), then a good request.
+    import select
+    import tty
+    from sim_harness import serial_proto as sp
+    prog = built["prog"]
+
+    def bad_crc(ftype, seq, payload):
+        raw = bytearray([ftype, seq & 0xFF, seq >> 8]) + payload
+        crc = sp.crc16(bytes(raw)) ^ 0x0101
+        return sp.cobs_encode(bytes(raw + crc.to_bytes(2, "little"))) + b"\0"
+    short = sp.ACTUATORS if image == "elf" else sp.SENSORS        # what each image takes
+    hello = sp.encode_frame(sp.HELLO, 0, prog.hello(sp.ROLE_CONTROLLER))
+    stream = [bad_crc(sp.ACTUATORS, k, bytes(8)) for k in range(3)]
+    stream += [sp.encode_frame(0x7E, 1, b"?"), sp.encode_frame(0x00, 2, b"")]
+    stream += [sp.encode_frame(short, 3, b"\1\2\3"), sp.encode_frame(sp.STATUS, 4, b"x"),
+               sp.encode_frame(sp.STATUS, 5, b"")]
+    fw = fsim.PtyFirmware(built["runner"], built[image], str(tmp_path / "events.log"), seconds=3)
+    fd = os.open(fw.path, os.O_RDWR | os.O_NOCTTY)
+    tty.setraw(fd)
+    rx, got, hellos = sp.Rx(prog.max_frame + 8), [], 0
+    try:
+        end = time.monotonic() + 20
+        # a hello every 100 ms until the firmware answers (bytes before its UART is on are lost)
+        while not any(t == sp.HELLO for t, _p in got) and time.monotonic() < end:
+            os.write(fd, hello)
+            hellos += 1
+            if select.select([fd], [], [], 0.1)[0]:
+                got += [(t, p) for t, _s, p in rx.feed(os.read(fd, 4096))]
+        os.write(fd, b"".join(stream))
+        while not any(t == sp.STATUS for t, _p in got) and time.monotonic() < end:
+            if select.select([fd], [], [], 0.1)[0]:
+                got += [(t, p) for t, _s, p in rx.feed(os.read(fd, 4096))]
+    finally:
+        os.close(fd)
+        fw.finish(stop=True)
+    replies = [p for t, p in got if t == sp.STATUS]
+    assert len(replies) == 1 and len(replies[0]) == sp.STATUS_SIZE, got
+    # good frames: the hellos that reached it (the first may have come before its UART was on:
+    # then cobs or crc), 2 of unknown types, 2 of a wrong length, the request
+    counts = sp.status_counts(replies[0])
+    lost = hellos - (counts["frames"] - 5)
+    assert 0 <= lost <= 1 and counts["cobs"] + counts["crc"] - 3 in (0, lost), counts
+    want = dict.fromkeys(sp.COUNTERS, 0)
+    want.update(frames=hellos - lost + 5, type=2, length=2, cobs=counts["cobs"], crc=counts["crc"])
+    assert counts == want

@@ -63,6 +63,15 @@ def counters(stderr: str) -> dict:
     return {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
 
 
+def robot_counters(stderr: str) -> dict | None:
+    """The robot's counters from the last `blc-host: robot: ...` line (its STATUS reply), or None."""
+    lines = [ln for ln in stderr.splitlines() if ln.startswith("blc-host: robot: frames")]
+    if not lines:
+        return None
+    words = lines[-1].replace("blc-host: robot:", "").split()
+    return {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+
+
 def run_host(exe, path, *args, timeout=60):
     t = time.monotonic()
     p = subprocess.run([exe, *args, path], capture_output=True, text=True, timeout=timeout)

@@ -52,6 +52,23 @@ long bl_fuzz_feed(const uint8_t *p, size_t n, uint32_t *counts, uint8_t *mask_ou
     return used;
 }
 
+/* STATUS both ways: counts (in bl_ser_counters' order) packed into out (BL_SER_STATUS_SIZE bytes),
+ * then `in` (n bytes) unpacked into back; returns unpack's result. */
+int bl_fuzz_status(const uint32_t *counts, uint8_t *out, const uint8_t *in, uint16_t n, uint32_t *back);
+int bl_fuzz_status(const uint32_t *counts, uint8_t *out, const uint8_t *in, uint16_t n, uint32_t *back)
+{
+    bl_ser_counters c, d = {0};
+    uint32_t *q = &c.frames;
+    const uint32_t *r = &d.frames;
+    size_t i;
+    int rc;
+    for (i = 0; i < sizeof c / sizeof c.frames; i++) q[i] = counts[i];
+    bl_ser_status_pack(&c, out);
+    rc = bl_ser_status_unpack(in, n, &d);
+    for (i = 0; i < sizeof d / sizeof d.frames; i++) back[i] = r[i];
+    return rc;
+}
+
 #ifdef BL_FUZZ_MAIN
 int main(void)
 {

@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from .conftest import ROOT, Robot, counters, run_host
+from .conftest import ROOT, Robot, counters, robot_counters, run_host
 
 TICKS = 400     # 4 s at 100 Hz
 
@@ -35,6 +35,8 @@ def test_no_faults_matches_in_process(host_exe, tmp_path, in_process):
     faults = {k: v for k, v in c.items() if k not in ("ticks", "frames", "late", "stale", "skipped") and v}
     assert not faults, f"faults on a clean line: {faults}\n{h.stderr}"
     assert all(v == 0 for k, v in r.info["counters"].items() if k != "frames"), r.info
+    # the robot's counters, as its STATUS reply told the host at the stop: what it counted in all
+    assert robot_counters(h.stderr) == r.info["counters"], h.stderr
     rec = r.rec
     assert len(rec["pos"]) >= TICKS
     diff = np.abs(rec["pos"][:TICKS] - in_process.pos[:TICKS]).max()
@@ -47,8 +49,9 @@ def test_no_faults_matches_in_process(host_exe, tmp_path, in_process):
     assert rec["flags"][-1] == 1 and not rec["alpha"][-1].any()   # the stop commanded the safe posture
     assert in_process.pos[-1, 0] - in_process.pos[0, 0] > 0.1    # it walked: more than 10 cm
     lines = (tmp_path / "trace.txt").read_text().splitlines()
-    # hello, a command each tick (stale ones too), 2 safe; hello, readings (and repeats)
-    assert sum(ln.split()[1] == "tx" for ln in lines[1:]) == TICKS + c["stale"] + 3
+    # hello, a command each tick (stale ones too), 2 safe, the STATUS request; hello, readings
+    # (and repeats), the STATUS reply
+    assert sum(ln.split()[1] == "tx" for ln in lines[1:]) == TICKS + c["stale"] + 4
     assert sum(ln.split()[1] == "rx" for ln in lines[1:]) == c["frames"]
 
 
@@ -62,6 +65,10 @@ def test_faults_keep_walking(host_exe, tmp_path, in_process):
     assert h.returncode == 0, h.stderr
     c = counters(h.stderr)
     print(h.stderr.splitlines()[-1], r.info["faults"])
+    # the robot counted the bytes corrupted on their way to it; its STATUS reply (unless a fault
+    # took the request or the reply) says what it counted in all
+    rc = robot_counters(h.stderr)
+    assert rc == r.info["counters"] or (rc is None and "no STATUS reply" in h.stderr), (rc, r.info["counters"])
     assert c["crc"] + c["cobs"] + c["length"] > 0 and c["dup"] > 0 and c["order"] > 0 and c["gap"] > 0
     assert c["stale"] > 0 and c["safe"] == 0
     walked = r.rec["pos"][-1, 0] - r.rec["pos"][0, 0]
@@ -97,6 +104,7 @@ def test_signals(host_exe, tmp_path):
     r = robot.finish()
     assert p.returncode == 0, err
     assert err.count("blc-host: ticks") == 2          # on request, and on exit
+    assert err.count("blc-host: robot: frames") == 2  # the robot's, from its STATUS replies
     assert "SIGINT: sent the safe posture" in err
     assert r.rec["flags"][-1] == 1 and not r.rec["alpha"][-1].any() and not r.rec["beta"][-1].any()
     assert counters(err)["ticks"] > 50
@@ -153,16 +161,18 @@ def test_commands_go_into_the_readings_with_a_relay(tmp_path):
     prog = sp.Program.load(str(tmp_path / "host" / "commanded.manifest.json"))
     robot = Robot(tmp_path, "--program", program, "--lockstep")
     h = run_host(exe, robot.path, "--ticks", "100", "--command", "cmd_gait=2", "--command", "whisker[1]=1",
-                 "--command", "cmd_speed=30")
+                 "--command", "cmd_speed=30", "--command", "cmd_mode=Reverse")
     r = robot.finish()
     assert h.returncode == 0, h.stderr
+    # cmd_mode is no sensor of Genghis: the robot sends 0 for it, and says so; the host sets it
+    assert "no sensor `cmd_mode`: it reads 0" in r.stderr
     for k in range(100):       # commanded.bl: beta = force_beta / 4 + 100 * gait + 50 * whisker[1]
         s = prog.sensors.unpack(bytes(r.rec["sensors"][k]))
-        assert s["cmd_gait"] == 0 and s["cmd_speed"] == 100            # what the robot itself sent
+        assert s["cmd_gait"] == 0 and s["cmd_speed"] == 100 and s["cmd_mode"] == 0    # what the robot itself sent
         want = [int(f / 4) + 200 + 50 for f in s["force_beta"]]      # (C's division truncates)
         assert list(r.rec["beta"][k]) == want, k
-        phase = 30 * (k + 1) % 3600                                  # alpha[2] = phase / 3 - 600 (+ 100)
-        assert r.rec["alpha"][k][2] == phase // 3 - 600 + (100 if s["whisker"][0] else 0), k
+        phase = 30 * (k + 1) % 3600                  # alpha[2] = phase / 3 - 600 (+ 100) + 30 (Reverse)
+        assert r.rec["alpha"][k][2] == phase // 3 - 600 + (100 if s["whisker"][0] else 0) + 30, k
 
 
 def test_command_errors(host_exe):

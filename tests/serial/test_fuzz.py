@@ -171,6 +171,24 @@ def test_command_frames_are_checked_whole(clib):
     assert rec["cmd_speed"] == 0 and rec["whisker"][1] == 1 and mask[i_wh // 8] == 1 << (i_wh % 8)
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 0xFFFFFFFF), min_size=12, max_size=12), st.binary(max_size=8))
+def test_status_counters_pack_alike_in_c_and_python(clib, counts, extra):
+    # a STATUS reply: the 12 counters, u32 little-endian, in bl_ser_counters' order; a reader
+    # takes a longer payload (a later version's) and refuses a shorter one
+    from sim_harness import serial_proto as sp
+    lib, _prog = clib
+    U = ctypes.c_uint32 * 12
+    out, back = ctypes.create_string_buffer(sp.STATUS_SIZE), U()
+    want = sp.status_payload(dict(zip(sp.COUNTERS, counts)))
+    assert len(want) == sp.STATUS_SIZE
+    assert lib.bl_fuzz_status(U(*counts), out, want + extra, len(want + extra), back) == 0
+    assert out.raw == want and list(back) == counts
+    assert sp.status_counts(want + extra) == dict(zip(sp.COUNTERS, counts))
+    short = want[:len(want) - 1 - len(extra) % 4]
+    assert lib.bl_fuzz_status(U(*counts), out, short, len(short), back) == -1 and sp.status_counts(short) is None
+
+
 def test_cobs_round_trip_and_crc_check_value(gen):
     from sim_harness import serial_proto as sp
     import random
