@@ -90,6 +90,23 @@ def boards() -> list:
     return sorted(os.path.splitext(f)[0] for f in os.listdir(BOARDS_DIR) if f.endswith(".h"))
 
 
+def f64_fields(section: dict) -> list:
+    """The f64 scalars of a manifest's sensors or actuators, by name (`pose.x`, `v[]`)."""
+    found = []
+
+    def walk(name: str, t: dict) -> None:
+        if t["kind"] == "array":
+            walk(name + "[]", t["elem"])
+        elif t["kind"] == "struct":
+            for f in t["fields"]:
+                walk(f"{name}.{f['name']}", f["type"])
+        elif t["kind"] == "float" and t["size"] == 8:
+            found.append(name)
+    for f in section["fields"]:
+        walk(f["name"], f["type"])
+    return found
+
+
 def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list | None = None,
                    mode: str = "onboard", board: str = "default") -> str:
     if not shutil.which("avr-gcc"):
@@ -99,6 +116,11 @@ def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list 
     if board not in boards():
         raise BuildError(f"unknown board `{board}` (have {', '.join(boards())}: runtime_c/platform/boards/)")
     c_path, m = generate_c(program, out)
+    wide = [f"sensor {n}" for n in f64_fields(m["sensors"])] + [f"actuator {n}" for n in f64_fields(m["actuators"])]
+    if wide:
+        raise BuildError(f"{program}: {', '.join(wide)} {'is' if len(wide) == 1 else 'are'} f64, which avr-gcc "
+                         f"holds in 4 bytes (its double is binary32): the 8-byte wire value cannot be carried. "
+                         f"Use f32, or an integer or fixed-point type (docs/language.md, section 5.5)")
     stem = m["program"] + ("-relay" if mode == "relay" else "") + ("" if board == "default" else f"-{board}")
     elf = os.path.join(out, f"{stem}-{mcu}.elf")
     plat = os.path.join(RUNTIME, "platform")

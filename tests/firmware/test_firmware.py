@@ -113,3 +113,18 @@ def test_every_integer_operator_on_atmega2560(runner, tmp_path):
         return [prog.sensors.pack(r) for r in recs]
 
     check(runner, os.path.join(ROOT, "tests", "run", "programs", "ints.bl"), "atmega2560", tmp_path, payloads_of)
+
+
+def test_f64_on_the_wire_is_refused_with_a_reason(tmp_path):
+    # avr-gcc's double is binary32: an f64 sensor or actuator cannot keep its 8 wire bytes there
+    prog = tmp_path / "wide.bl"
+    prog.write_text("program wide at 100 hz;\nstruct P { x: i16, y: f64 }\nsensor s: f64;\nsensor p: [P; 2];\n"
+                    "actuator alpha: [i16; 6];\nactuator beta: [i16; 6];\n"
+                    "behavior B { in m: f64; out a: [i16; 6]; always { send a([(m * 2.0) as i16; 6]); } }\n"
+                    "wire s -> B.m;\nwire B.a -> alpha;\n")
+    bt = tool("build_target")
+    with pytest.raises(bt.BuildError, match=r"sensor s, sensor p\[\]\.y are f64, which avr-gcc holds in 4 bytes"):
+        bt.build_firmware(str(prog), str(tmp_path / "fw"), "atmega328p")
+    # f32 is carried
+    prog.write_text(prog.read_text().replace("f64", "f32").replace("2.0", "2.0 as f32"))
+    assert bt.build_firmware(str(prog), str(tmp_path / "fw32"), "atmega328p").endswith(".elf")
