@@ -85,6 +85,7 @@ class Emitter:
         self.used_consts: set = set()
         self.fresh_read: dict = {}  # behavior -> inputs whose f_ flag its code reads
         self.slots: list | None = None  # while rendering one instance of a rolled loop
+        self.s_read: set = set()  # (behavior, output) whose sent flag some code tests
 
     # ---- types and values ------------------------------------------------------------
     def ctype(self, t: Type) -> str:
@@ -423,7 +424,7 @@ class Emitter:
         if isinstance(s, ir.Send):
             oid = self.out_id(cx["beh"], s.port)
             return [f"{ind}self->o_{s.port} = {self.expr(s.value, cx)};",
-                    f"{ind}self->s_{s.port} = 1;",
+                    self.s_write(cx["beh"].name, s.port, f"{ind}self->s_{s.port} = 1;"),
                     f"{ind}BL_EVENT(BL_TRACE_SEND, {oid}, 0, "
                     f"{self.trace_value(s.value.ty, f'self->o_{s.port}')});"]
         if isinstance(s, ir.Start):
@@ -505,6 +506,14 @@ class Emitter:
         inits = [self.inst_init(b) for b in p.behaviors]
         mod_inits = [self.mod_init(m) for m in p.modules]
         tick_body = self.tick_body()
+        # every test of a sent flag is written now: drop the writes of the others
+        for r in runs:
+            r["body"] = self.resolve_s_writes(r["body"])
+            if r["enter"]:
+                r["enter"]["body"] = self.resolve_s_writes(r["enter"]["body"])
+        for f in self.step_fns:
+            f["body"] = self.resolve_s_writes(f["body"])
+        tick_body = self.resolve_s_writes(tick_body)
         consts = [(f"static const {self.ctype(t)} {P}_k_{n} = {self.init(t, v)};")
                   for n, t, v in p.consts if n in self.used_consts] + self._tables
         return {
@@ -802,6 +811,8 @@ class Emitter:
                 else:
                     sent = "1" if self.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
                     sent = "s->ticked" if late else sent
+                    if sent != "1" and not late:
+                        self.s_read.add((src.name, src.port))
                     forms.append((sent, f"{ref}.o_{src.port}{el}"))
             slots.append(self.slots)
         self.slots = None
@@ -871,7 +882,8 @@ class Emitter:
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
         if self.in_param(b):
             body.append("    (void)in;")
-        body += [f"    self->s_{x.name} = 0;" for x in b.outputs]  # nothing sent yet this tick
+        # nothing sent yet this tick
+        body += [self.s_write(b.name, x.name, f"    self->s_{x.name} = 0;") for x in b.outputs]
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.src}:{r.span.line}) */")
             if r.kind == "machine":
@@ -904,6 +916,28 @@ class Emitter:
         sig = (f"static {noinline}void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, "
                f"uint8_t index{self.in_param(b)})")
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
+
+    S_MARK = "\x00sent:"
+
+    def s_write(self, bn: str, port: str, line: str) -> str:
+        """A write of behavior bn's sent flag for port: kept only where some code tests the
+        flag (resolve_s_writes, once the whole program is written); always in the plain form."""
+        return line if self.plain else f"{self.S_MARK}{bn}.{port}\x00{line}"
+
+    def resolve_s_writes(self, lines: list) -> list:
+        """Lines without the writes of sent flags that no code tests: an output whose every
+        reader takes its message as surely sent (surely_sent, surely_sent_late) needs none."""
+        out = []
+        for x in lines:
+            at = x.find(self.S_MARK)
+            if at >= 0:  # (an indent put before the mark) the mark, bn.port, NUL, the line
+                key, _, line = x[at + len(self.S_MARK):].partition("\x00")
+                bn, _, port = key.partition(".")
+                if (bn, port) not in self.s_read:
+                    continue
+                x = x[:at] + line
+            out.append(x)
+        return out
 
     def in_param(self, b: ir.Behavior) -> str:
         """The sensors, for a behavior whose rules read some where they are."""
@@ -1128,6 +1162,8 @@ class Emitter:
             return "s->ticked" if late else f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
         sent = "1" if self.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
         sent = "s->ticked" if late else sent
+        if sent != "1" and not late:
+            self.s_read.add((src.name, src.port))
         return sent, f"{ref}.o_{src.port}{el}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
@@ -1298,6 +1334,7 @@ class Emitter:
             sink = p.out_sinks.get((b.name, inst.index, x.name))
             if sink is not None:
                 # the output's own message is the stream its nodes act on
+                self.s_read.add((b.name, x.name))
                 L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
                                   ids[id(sink)], "        ", start_got=f"self->s_{x.name}", reader=b)
         return L
@@ -1323,7 +1360,8 @@ class Emitter:
                 L += ["    " + x for x in body]
                 if b.outputs:
                     L.append("        } else {")
-                    L += [f"            self->s_{x.name} = 0;" for x in b.outputs]
+                    L += [self.s_write(b.name, x.name, f"            self->s_{x.name} = 0;")
+                          for x in b.outputs]
                 L.append("        }")
             L.append("    }")
         return L
@@ -1495,6 +1533,13 @@ class Emitter:
         L.append("    /* 5. delayed wires see this tick's messages next tick */")
         done = set()
         copied = self.copied_delayed()
+
+        def ds_read(bn, i, port) -> bool:
+            # the delayed flag is read unless `ticked` stands for it (surely_sent_late)
+            if self.surely_sent_late(ir.Source("out", bn, i, port)):
+                return False
+            self.s_read.add((bn, port))
+            return True
         for (bn, i, port) in sorted(copied, key=lambda k: (k[0], k[1] or 0, k[2])):
             b = self.behs[bn]
             if b.replicated and all((bn, j, port) in copied for j in range(b.count)):
@@ -1507,11 +1552,15 @@ class Emitter:
                 L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{bn} *x = &{self.inst_k(bn)};")
                 for pt in ports:
-                    L += [f"        x->d_{pt} = x->o_{pt};", f"        x->ds_{pt} = x->s_{pt};"]
+                    L.append(f"        x->d_{pt} = x->o_{pt};")
+                    if any([ds_read(bn, j, pt) for j in range(b.count)]):
+                        L.append(f"        x->ds_{pt} = x->s_{pt};")
                 L.append("    } }")
                 continue
             ref = self.inst_ref(bn, i)
-            L += [f"    {ref}.d_{port} = {ref}.o_{port};", f"    {ref}.ds_{port} = {ref}.s_{port};"]
+            L.append(f"    {ref}.d_{port} = {ref}.o_{port};")
+            if ds_read(bn, i, port):
+                L.append(f"    {ref}.ds_{port} = {ref}.s_{port};")
         L.append("    /* 6. module activation requests take effect for the next tick */")
         for sink in p.mod_sinks:
             k = self.mod_index[sink.name]

@@ -82,6 +82,33 @@ def test_what_is_read_in_place():
     assert "s->ticked" in c and "s->ticked" not in emit(prog, "direct.h", "direct.bl", plain=True)[0]
 
 
+def c_function(c: str, name: str) -> str:
+    """The text of one function of generated C, from its name to its closing brace."""
+    at = c.index(f" {name}(")
+    return c[at:c.index("\n}\n", at)]
+
+
+def test_untested_sent_flags_are_not_written():
+    # an output whose every reader takes its message as surely sent has its flag neither cleared
+    # nor set: SA.b (sent every tick, no module: RM.b, RN.b, R0.b read it as sent, RM.bd by
+    # `ticked`) and SM.p (no reader); SA.a (sometimes sent) and SS.o (a suppressor on it) keep
+    # theirs; so does every output of the plain form
+    from blc.driver import compile_ir
+    from blc.emit_c import emit
+    prog, rep = compile_ir(str(PROGRAMS / "direct.bl"))
+    assert prog is not None, rep.render()
+    c, _h = emit(prog, "direct.h", "direct.bl")
+    plain, _h = emit(prog, "direct.h", "direct.bl", plain=True)
+    sa, sm, ss = (c_function(c, f"direct_b_{b}_run") for b in ("SA", "SM", "SS"))
+    assert "self->s_b" not in sa and "self->s_p" not in sm
+    assert "self->s_a = 0;" in sa and "self->s_a = 1;" in sa and "self->s_o = 1;" in ss
+    assert "self->s_o = 1;" in sm   # RM.o reads SM.o's flag
+    for b, port in (("SA", "b"), ("SM", "p")):
+        body = c_function(plain, f"direct_b_{b}_run")
+        assert f"self->s_{port} = 0;" in body and f"self->s_{port} = 1;" in body
+    assert "\x00" not in c
+
+
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
 def test_programs_tick_as_the_reference(prog, tmp_path):
     same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
