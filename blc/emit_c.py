@@ -1397,13 +1397,19 @@ class Emitter:
             L += self.block_code(block, ids)
         return L
 
+    # an actuator of more elements than this is delivered in one loop (where their wiring allows)
+    ACT_ROLL_OVER = 16
+
     def actuator_code(self, run, ids) -> list[str]:
-        """Step 3 for the elements of one actuator: rolled into a loop where possible."""
+        """Step 3 for the elements of one actuator: written out one by one (constant addresses,
+        the fields of other instances reached without a multiplication), rolled into a loop over
+        tables for a long array."""
         def body(sink):
-            target = f"s->out.{sink.name}" + (
+            where = "out->" if (sink.name, sink.index) in self.act_direct else "s->out."
+            target = f"{where}{sink.name}" + (
                 "" if sink.index is None else f".v[{self.slot(sink.index)}]")
             return self.deliver(sink, target, None, ids[id(sink)], "    ", reader=None)
-        if len(run) > 1:
+        if len(run) > self.ACT_ROLL_OVER:
             bodies, slots = [], []
             for sink in run:
                 self.slots = []
@@ -1418,6 +1424,37 @@ class Emitter:
         for sink in run:
             out += body(sink)
         return out
+
+    def direct_actuators(self) -> set:
+        """(actuator, element or None) of the actuator sinks that get a message in every tick:
+        one wire, no node, from a sensor or an output sent whenever it is read (surely_sent).
+        Their value never needs holding: step 3 writes it to *out, and step 7 copies only the
+        others out of the state."""
+        if self.plain:
+            return set()
+        got = set()
+        for sink in self.p.act_sinks:
+            if len(sink.inbound) == 1 and not sink.nodes:
+                x = sink.inbound[0]
+                if self.src_expr(x.src, x.delayed, None)[0] == "1":
+                    got.add((sink.name, sink.index))
+        return got
+
+    def write_actuators(self) -> list[str]:
+        """Step 7: *out gets every actuator not written there in step 3 (direct_actuators)."""
+        direct = self.act_direct
+        if not direct:
+            return ["    *out = s->out;"]
+        L = []
+        for n, t, *_ in self.p.actuators:
+            if (n, None) in direct:
+                continue
+            if isinstance(t, ArrayT) and any((n, i) in direct for i in range(t.n)):
+                L += [f"    out->{n}.v[{i}] = s->out.{n}.v[{i}];" for i in range(t.n)
+                      if (n, i) not in direct]
+            else:
+                L.append(f"    out->{n} = s->out.{n};")
+        return L
 
     def rolled_loop(self, indices, body, slots, cond, title, extra, index=True) -> list[str]:
         """One loop for n copies of body that differ only in their slots: a slot that is the
@@ -1494,17 +1531,33 @@ class Emitter:
             body += self.instances_code(seg, ids)
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in)",
-                                  "title": "step 2, " + ", ".join(parts), "body": body})
+                                  "title": "step 2, " + ", ".join(parts)
+                                           + ": deliver inputs, run rules, apply output nodes", "body": body})
             L.append(f"    {name}(s, in);")
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
+        self.act_direct = self.direct_actuators()
+        if self.act_direct:
+            L.append("    /* (an actuator that gets a message in every tick is written straight to *out) */")
         runs: list[list] = []
         for sink in p.act_sinks:
             if runs and sink.index is not None and runs[-1][-1].name == sink.name:
                 runs[-1].append(sink)
             else:
                 runs.append([sink])
+        act = []
         for run in runs:
-            L += self.actuator_code(run, ids)
+            act += self.actuator_code(run, ids)
+        if self.act_direct:
+            # a function of its own: *out and the state are two addresses to keep live
+            name = f"{P}_step3_actuators"
+            self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
+                                         f"const {P}_sensors *in, {P}_actuators *out)",
+                                  "title": "step 3, the actuators: arbitration and nodes",
+                                  "body": [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+                                           "    (void)in;"] + act})
+            L.append(f"    {name}(s, in, out);")
+        else:
+            L += act
         L.append("    /* 4. timers and counters of running behaviors advance */")
         for b in p.behaviors:
             lines = []
@@ -1581,7 +1634,9 @@ class Emitter:
             L.append(f"    s->mod_off[{k}] = 0;")
             if m.vars:
                 L.append(f"    s->m_{m.name}.prev = s->m_{m.name}.cur;")
-        L += ["    /* 7. write the actuators */", "    *out = s->out;", "    s->tick++;"]
+        L.append("    /* 7. write the actuators */")
+        L += self.write_actuators()
+        L.append("    s->tick++;")
         if self.uses_ticked():
             L.append("    s->ticked = 1; /* a delayed wire from an output sent every tick carries one from now on */")
         return L

@@ -306,32 +306,125 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
     legs_step0_Leg(s, in);
     legs_step1_Avg(s, in);
     /* 3. actuators: arbitration and nodes, holding the last value */
-    { /* beta[0..5]: one loop, numbers from tables */
-        static const uint8_t t0[6] = {13, 14, 15, 16, 17, 18};
-        uint8_t k;
-        for (k = 0u; k < 6u; k++) {
-            const uint8_t index = (uint8_t)k;
-            { /* beta[.] */
-                uint8_t got = 0;
-                int32_t who = -1;
-                int16_t val = s->out.beta.v[index];
-                if (s->b_Leg[index].s_beta) { /* Leg[.].beta @10 */
-                    val = s->b_Leg[index].o_beta;
-                    got = 1;
-                    who = 0;
-                }
-                /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
-                if (s->b_Avg.s_corr) s->win[index] = bl_at_least1(UINT32_C(5));
-                if (s->win[index] != 0u) {
-                    s->win[index]--;
-                    BL_EVENT(BL_TRACE_WINDOW, index, s->win[index], 0);
-                    got = (uint8_t)(s->b_Avg.s_corr);
-                    if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + index; }
-                }
-                if (got) s->out.beta.v[index] = val;
-                BL_DELIVERED(t0[k], got, who, val);
-            }
+    { /* beta[0] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[0];
+        if (s->b_Leg[0].s_beta) { /* Leg[0].beta @10 */
+            val = s->b_Leg[0].o_beta;
+            got = 1;
+            who = 0;
         }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[0] = bl_at_least1(UINT32_C(5));
+        if (s->win[0] != 0u) {
+            s->win[0]--;
+            BL_EVENT(BL_TRACE_WINDOW, 0, s->win[0], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 0; }
+        }
+        if (got) s->out.beta.v[0] = val;
+        BL_DELIVERED(13, got, who, val);
+    }
+    { /* beta[1] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[1];
+        if (s->b_Leg[1].s_beta) { /* Leg[1].beta @10 */
+            val = s->b_Leg[1].o_beta;
+            got = 1;
+            who = 0;
+        }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[1] = bl_at_least1(UINT32_C(5));
+        if (s->win[1] != 0u) {
+            s->win[1]--;
+            BL_EVENT(BL_TRACE_WINDOW, 1, s->win[1], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 1; }
+        }
+        if (got) s->out.beta.v[1] = val;
+        BL_DELIVERED(14, got, who, val);
+    }
+    { /* beta[2] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[2];
+        if (s->b_Leg[2].s_beta) { /* Leg[2].beta @10 */
+            val = s->b_Leg[2].o_beta;
+            got = 1;
+            who = 0;
+        }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[2] = bl_at_least1(UINT32_C(5));
+        if (s->win[2] != 0u) {
+            s->win[2]--;
+            BL_EVENT(BL_TRACE_WINDOW, 2, s->win[2], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 2; }
+        }
+        if (got) s->out.beta.v[2] = val;
+        BL_DELIVERED(15, got, who, val);
+    }
+    { /* beta[3] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[3];
+        if (s->b_Leg[3].s_beta) { /* Leg[3].beta @10 */
+            val = s->b_Leg[3].o_beta;
+            got = 1;
+            who = 0;
+        }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[3] = bl_at_least1(UINT32_C(5));
+        if (s->win[3] != 0u) {
+            s->win[3]--;
+            BL_EVENT(BL_TRACE_WINDOW, 3, s->win[3], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 3; }
+        }
+        if (got) s->out.beta.v[3] = val;
+        BL_DELIVERED(16, got, who, val);
+    }
+    { /* beta[4] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[4];
+        if (s->b_Leg[4].s_beta) { /* Leg[4].beta @10 */
+            val = s->b_Leg[4].o_beta;
+            got = 1;
+            who = 0;
+        }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[4] = bl_at_least1(UINT32_C(5));
+        if (s->win[4] != 0u) {
+            s->win[4]--;
+            BL_EVENT(BL_TRACE_WINDOW, 4, s->win[4], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 4; }
+        }
+        if (got) s->out.beta.v[4] = val;
+        BL_DELIVERED(17, got, who, val);
+    }
+    { /* beta[5] */
+        uint8_t got = 0;
+        int32_t who = -1;
+        int16_t val = s->out.beta.v[5];
+        if (s->b_Leg[5].s_beta) { /* Leg[5].beta @10 */
+            val = s->b_Leg[5].o_beta;
+            got = 1;
+            who = 0;
+        }
+        /* suppress by Avg.corr (tests/golden/c_legs.bl:46) */
+        if (s->b_Avg.s_corr) s->win[5] = bl_at_least1(UINT32_C(5));
+        if (s->win[5] != 0u) {
+            s->win[5]--;
+            BL_EVENT(BL_TRACE_WINDOW, 5, s->win[5], 0);
+            got = (uint8_t)(s->b_Avg.s_corr);
+            if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 5; }
+        }
+        if (got) s->out.beta.v[5] = val;
+        BL_DELIVERED(18, got, who, val);
     }
     /* 4. timers and counters of running behaviors advance */
     if (1) { uint8_t k; for (k = 0u; k < 6u; k++) { legs_b_Leg *self = &s->b_Leg[k];

@@ -109,6 +109,30 @@ def test_untested_sent_flags_are_not_written():
     assert "\x00" not in c
 
 
+def test_actuators_sent_every_tick_go_straight_to_out():
+    # a, e[0], w (whole), s and c (sensors) get a message every tick: written to *out in step 3;
+    # e[1] (sometimes), e[2] (no wire), m (a switched source), sup (a node), two (two wires) and
+    # none are held in the state and copied out in step 7; the plain form copies the whole struct
+    from blc.driver import compile_ir
+    from blc.emit_c import emit
+    prog, rep = compile_ir(str(PROGRAMS / "actuators.bl"))
+    assert prog is not None, rep.render()
+    c, _h = emit(prog, "actuators.h", "actuators.bl")
+    step3 = c_function(c, "actuators_step3_actuators")
+    for x in ("out->a = ", "out->e.v[0] = ", "out->w = ", "out->s = ", "out->c = ",
+              "s->out.e.v[1] = ", "s->out.m = ", "s->out.two = "):
+        assert x in step3, x
+    tick = c_function(c, "actuators_tick")
+    assert "*out = s->out;" not in tick
+    copies = [ln.strip() for ln in tick.splitlines() if ln.strip().startswith("out->")]
+    assert copies == ["out->e.v[1] = s->out.e.v[1];", "out->e.v[2] = s->out.e.v[2];",
+                      "out->m = s->out.m;", "out->sup = s->out.sup;", "out->two = s->out.two;",
+                      "out->none = s->out.none;"]
+    plain, _h = emit(prog, "actuators.h", "actuators.bl", plain=True)
+    assert "*out = s->out;" in c_function(plain, "actuators_tick") and "out->" not in \
+        c_function(plain, "actuators_tick").replace("*out = s->out;", "")
+
+
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
 def test_programs_tick_as_the_reference(prog, tmp_path):
     same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
