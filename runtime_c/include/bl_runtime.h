@@ -125,14 +125,19 @@ BL_INLINE double bl_abs_f64(double a) { return a < 0.0 ? -a : a; }
  * T holds, as bl_div_N and bl_mod_N give them (truncated toward zero; the remainder takes the
  * dividend's sign): generated code writes them with m and p from the compiler. A power of two
  * d = 2^p is a shift (m = 0). Otherwise n / d is (n * m) >> p for every magnitude n of T: a
- * 16-bit product for 8 bits, 32 for 16, the high half of a 64-bit one for 32 (p >= 32); where
+ * 16-bit product for 8 bits, 32 for 16, the high half of a 64-bit one for 32 (p >= the width
+ * of T in each case: the compiler's div_magic starts there); where
  * no m fits, m is 0 and a 32-bit T divides. The compiler writes bl_neg_N(bl_divk_N(a, -d, m, p))
  * for a negative d. */
+/* (the product's high half first, then the rest of the shift in the narrow type: p is at least
+ * the width, and an 8-bit CPU shifts a 32-bit value one bit at a time, in a loop) */
 BL_INLINE uint8_t bl_udivk_8(uint8_t n, uint8_t d, uint8_t m, uint8_t p) {
-    return (d & (d - 1u)) == 0u ? (uint8_t)(n >> p) : (uint8_t)(((unsigned int)n * m) >> p);
+    return (d & (d - 1u)) == 0u ? (uint8_t)(n >> p)
+                                : (uint8_t)((uint8_t)(((unsigned int)n * m) >> 8) >> (p - 8u));
 }
 BL_INLINE uint16_t bl_udivk_16(uint16_t n, uint16_t d, uint16_t m, uint8_t p) {
-    return (d & (d - 1u)) == 0u ? (uint16_t)(n >> p) : (uint16_t)(((uint32_t)n * m) >> p);
+    return (d & (d - 1u)) == 0u ? (uint16_t)(n >> p)
+                                : (uint16_t)((uint16_t)(((uint32_t)n * m) >> 16) >> (p - 16u));
 }
 BL_INLINE uint32_t bl_udivk_32(uint32_t n, uint32_t d, uint32_t m, uint8_t p) {
     if ((d & (d - 1u)) == 0u) return n >> p;
