@@ -25,7 +25,12 @@ from gen_serial_layout import generate  # noqa: E402
 
 RUNTIME = os.path.join(ROOT, "runtime_c")
 HOST_CFLAGS = ["-O2", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"]
-AVR_CFLAGS = ["-Os", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-ffunction-sections",
+# -flto: the firmware and the program are compiled as one, so avr-gcc sees that P_tick only ever
+# gets the firmware's own state (a static) and gives every function of the program its
+# constant address: a field is one lds/sts instead of an address computed from a pointer (AVR
+# reaches only 64 bytes past a pointer register). walk.bl on the ATmega2560: 17% fewer cycles a
+# tick, 8% less flash (bench/firmware.py).
+AVR_CFLAGS = ["-Os", "-flto", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-ffunction-sections",
               "-fdata-sections", "-DF_CPU=16000000UL"]
 
 

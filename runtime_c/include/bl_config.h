@@ -32,9 +32,9 @@
  * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. A
  * loop whose step runs several behaviors (instance k of each) is written out whatever
  * BL_UNROLL says: its step keeps more addresses live than an 8-bit CPU has registers. For
- * walk.bl on an ATmega2560 with avr-gcc -Os (bench/firmware.py --program controllers/walk.bl
- * --mcu atmega2560, with and without -D BL_UNROLL=1): about 260 cycles a tick fewer (of 19.5k)
- * for about 1.4 KB more flash. */
+ * walk.bl on an ATmega2560 with avr-gcc -Os -flto (bench/firmware.py --program
+ * controllers/walk.bl --mcu atmega2560, with and without -D BL_UNROLL=1): about 400 cycles a
+ * tick fewer (of 14.9k) for about 1.4 KB more flash. */
 #ifndef BL_UNROLL
 #define BL_UNROLL 0
 #endif

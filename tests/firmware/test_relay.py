@@ -125,11 +125,16 @@ def test_host_drives_relay_in_simavr(built, tmp_path):
     assert np.any(commands[-1][1] != safe)
 
 
-def test_relay_image_is_small(built):
+def test_relay_image_is_small(built, tmp_path):
     relay, onboard = fsim.avr_size(built["elf"]), fsim.avr_size(built["onboard"])
     print(f"tripod relay: flash {relay['flash']} B, RAM {relay['ram']} B; on board: flash {onboard['flash']} B, "
           f"RAM {onboard['ram']} B")
-    syms = subprocess.run(["avr-nm", built["elf"]], capture_output=True, text=True, check=True).stdout
+    # which of the program's functions are linked, in an image built without -flto (with it, P_safe
+    # is inlined into the firmware's main and has no symbol of its own)
+    plain = tool("build_target").build_firmware(os.path.join(ROOT, "controllers", "tripod.bl"),
+                                                str(tmp_path / "fw"), "atmega328p", extra=["-fno-lto"],
+                                                mode="relay")
+    syms = subprocess.run(["avr-nm", plain], capture_output=True, text=True, check=True).stdout
     c = built["manifest"]["c"]
     assert c["safe"] in syms and c["tick"] not in syms and c["init"] not in syms
     assert relay["flash"] < onboard["flash"] and relay["ram"] < onboard["ram"]
