@@ -869,10 +869,25 @@ class Emitter:
                 todo.extend(calls.get(n, ()))
         return seen
 
+    # a function of at most this many IR nodes and no loop is inlined wherever it is called
+    INLINE_NODES = 40
+
+    def fn_storage(self, f: ir.Function) -> str:
+        """BL_INLINE (always inlined with GCC and clang) for a small function without loops:
+        a filter called a few times in every instance costs an 8-bit CPU more to call (its
+        arguments moved into place, registers saved) than to run; else plain static (and
+        always in the plain form)."""
+        nodes = list(ir.walk(*f.body))
+        if self.plain:
+            return "static"
+        if len(nodes) <= self.INLINE_NODES and not any(isinstance(x, ir.For) for x in nodes):
+            return "BL_INLINE"
+        return "static"
+
     def function(self, f: ir.Function) -> dict:
         ret = "void" if f.ret.name == "void" else self.ctype(f.ret)
         args = "".join(f", {self.ctype(t)} l_{n}" for n, t in f.params)
-        sig = f"static {ret} {self.P}_fn_{f.name}(const {self.P}_params *prm{args})"
+        sig = f"{self.fn_storage(f)} {ret} {self.P}_fn_{f.name}(const {self.P}_params *prm{args})"
         body = ["    (void)prm;"] + [f"    (void)l_{n};" for n, _t in f.params]
         body += self.stmts(f.body, "    ", {})
         return {"name": f.name, "line": f.span.line, "sig": sig, "body": body}

@@ -6,7 +6,8 @@
 #include <stdint.h>
 #include <stddef.h>
 
-/* BL_INLINE marks the small helpers below; every C99 compiler accepts `static inline`. GCC
+/* BL_INLINE marks the small helpers below (and generated code marks the program's small
+ * functions with it: no loop, a short body); every C99 compiler accepts `static inline`. GCC
  * and clang are told to inline them always: most reduce to an instruction or two once their
  * constant arguments are known, and avr-gcc -Os would otherwise call some of them (a call and
  * a return for a conversion that is no instruction at all). */
@@ -34,7 +35,7 @@
  * BL_UNROLL says: its step keeps more addresses live than an 8-bit CPU has registers. For
  * walk.bl on an ATmega2560 with avr-gcc -Os -flto (bench/firmware.py --program
  * controllers/walk.bl --mcu atmega2560, with and without -D BL_UNROLL=1): about 400 cycles a
- * tick fewer (of 14.9k) for about 1.4 KB more flash. */
+ * tick fewer (of 13.9k) for about 1.4 KB more flash. */
 #ifndef BL_UNROLL
 #define BL_UNROLL 0
 #endif

@@ -14,7 +14,7 @@
 static const uint8_t legs_Leg_token_t0[6] = {3, 0, 1, 4, 5, 2};
 
 /* fn clampi (tests/golden/c_legs.bl:12) */
-static int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo, int16_t l_hi)
+BL_INLINE int16_t legs_fn_clampi(const legs_params *prm, int16_t l_x, int16_t l_lo, int16_t l_hi)
 {
     (void)prm;
     (void)l_x;

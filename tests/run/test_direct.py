@@ -133,6 +133,23 @@ def test_actuators_sent_every_tick_go_straight_to_out():
         c_function(plain, "actuators_tick").replace("*out = s->out;", "")
 
 
+def test_small_functions_are_inlined():
+    # no loop and at most Emitter.INLINE_NODES IR nodes: BL_INLINE; a loop (sum_squares,
+    # first_neg) or a long body (compound) leaves it to the C compiler; the plain form never
+    # inlines (test_programs_tick_as_the_reference[functions] runs both)
+    from blc.driver import compile_ir
+    from blc.emit_c import emit
+    prog, rep = compile_ir(str(PROGRAMS / "functions.bl"))
+    assert prog is not None, rep.render()
+    c, _h = emit(prog, "functions.h", "functions.bl")
+    plain, _h = emit(prog, "functions.h", "functions.bl", plain=True)
+    for f in ("square", "clamp_step", "add1", "twice", "poke", "mirror", "nothing"):
+        assert f"BL_INLINE " in c.split(f" functions_fn_{f}(const")[0].splitlines()[-1], f
+    for f in ("sum_squares", "first_neg", "compound"):
+        assert c.split(f" functions_fn_{f}(const")[0].splitlines()[-1].startswith("static "), f
+    assert "BL_INLINE" not in plain
+
+
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
 def test_programs_tick_as_the_reference(prog, tmp_path):
     same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
