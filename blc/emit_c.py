@@ -1464,7 +1464,9 @@ class Emitter:
         for n, t, *_ in self.p.actuators:
             if (n, None) in direct:
                 continue
-            if isinstance(t, ArrayT) and any((n, i) in direct for i in range(t.n)):
+            if isinstance(t, ArrayT) and (t.n <= self.ACT_ROLL_OVER or
+                                          any((n, i) in direct for i in range(t.n))):
+                # element by element (a struct copy is a loop on an 8-bit CPU)
                 L += [f"    out->{n}.v[{i}] = s->out.{n}.v[{i}];" for i in range(t.n)
                       if (n, i) not in direct]
             else:
