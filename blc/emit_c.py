@@ -162,8 +162,7 @@ class Emitter:
             return f"self->v_{e.name}"
         if k == "in":
             b = cx.get("beh")
-            d = self.direct_inputs().get((b.name, e.name)) if b is not None else None
-            return d[1] if d else f"self->i_{e.name}"
+            return self.in_value(b, e.name) if b is not None else f"self->i_{e.name}"
         if k == "shared":
             return f"s->m_{e.module}.{e.access}.{e.name}"
         if k == "const":
@@ -364,11 +363,82 @@ class Emitter:
     def in_flag(self, b: ir.Behavior, port: str) -> str:
         """C for `a message arrived on input port this tick`, in b's rules."""
         d = self.direct_inputs().get((b.name, port))
-        return d[0] if d else f"self->f_{port}"
+        if d:
+            return d[0]
+        first = self.shared_inputs().get((b.name, port))
+        if first is not None:
+            self.shared_f_read.add((b.name, port))
+            return f"{self.fixed_ref(b.name, first)}.f_{port}"
+        return f"self->f_{port}"
 
     def in_value(self, b: ir.Behavior, port: str) -> str:
         d = self.direct_inputs().get((b.name, port))
-        return d[1] if d else f"self->i_{port}"
+        if d:
+            return d[1]
+        first = self.shared_inputs().get((b.name, port))
+        if first is not None:
+            return f"{self.fixed_ref(b.name, first)}.i_{port}"
+        return f"self->i_{port}"
+
+    def fixed_ref(self, name: str, index: int) -> str:
+        """Instance index of a replicated behavior, the same in every instance's code."""
+        self.groups()
+        if name in self.group_of:
+            return f"s->g{self.group_of[name]}[{index}].{name}"
+        return f"s->b_{name}[{index}]"
+
+    def shared_inputs(self) -> dict:
+        """(behavior, input) -> the instance whose copy of the input every instance reads: the
+        input of a replicated behavior whose instances all have the same wires (the same
+        sources, priorities and delays; no node, no source among them) and no source that runs
+        between its first and last instance in the schedule. Every instance then gets the same
+        messages, in the same ticks (they share a module, and its reset resets them alike), so
+        the first one's delivery is every one's: the others only repeat its trace events."""
+        if hasattr(self, "_shared_in"):
+            return self._shared_in
+        self._shared_in: dict = {}
+        self.shared_f_read: set = set()  # those whose arrived flag some rule reads
+        if self.plain:
+            return self._shared_in
+        p = self.p
+        direct = self.direct_inputs()
+        pos: dict = {}
+        for k, x in enumerate(p.schedule):
+            pos.setdefault((x.behavior, x.index), k)
+        for R in p.behaviors:
+            if not R.replicated or R.count < 2:
+                continue
+            at = [pos[(R.name, i)] for i in range(R.count) if (R.name, i) in pos]
+            if len(at) != R.count:
+                continue
+            lo, hi = min(at), max(at)
+            first = min(range(R.count), key=lambda i: pos[(R.name, i)])
+            for x in R.inputs:
+                if (R.name, x.name) in direct:
+                    continue
+                sinks = [p.in_sinks[(R.name, i, x.name)] for i in range(R.count)]
+
+                def wires(sk):
+                    return [(w.src.kind, w.src.name, w.src.index, w.src.port, w.src.elem, w.priority,
+                             w.delayed) for w in sk.inbound], sk.resolve
+                if any(sk.nodes for sk in sinks) or not sinks[0].inbound or \
+                        any(wires(sk) != wires(sinks[0]) for sk in sinks[1:]):
+                    continue
+                ok = True
+                for w in sinks[0].inbound:
+                    if w.src.kind != "out":
+                        continue
+                    if w.src.name == R.name:
+                        ok = False
+                        break
+                    src_at = [k for (bn, i), k in pos.items() if bn == w.src.name and
+                              (w.src.index is None or i == w.src.index)]
+                    if any(lo < k < hi for k in src_at):
+                        ok = False
+                        break
+                if ok:
+                    self._shared_in[(R.name, x.name)] = first
+        return self._shared_in
 
     def x_ArrayE(self, e: ir.ArrayE, cx):
         return f"(({self.ctype(e.ty)}){{{{" + ", ".join(self.expr(x, cx) for x in e.elems) + "}})"
@@ -456,6 +526,7 @@ class Emitter:
     def context(self, header_name: str) -> dict:
         P, p = self.P, self.p
         self.direct_inputs()
+        self.shared_inputs()
         types = []
         for t in p.types:
             if isinstance(t, EnumT):
@@ -1324,6 +1395,9 @@ class Emitter:
     def instance_body(self, inst, ids) -> list[str]:
         """Deliver, run, filter outputs: one instance's step 2, at 8 spaces of indent."""
         P, p = self.P, self.p
+
+        def idx_slot(inst):
+            return "0" if inst.index is None else self.slot(inst.index)
         b = self.behs[inst.behavior]
         L = []
         read = self.fresh_read.get(b.name)
@@ -1337,7 +1411,21 @@ class Emitter:
                 L.append(f"        BL_DELIVERED({self.slot(ids[id(sink)])}, {sent}, 0, "
                          f"{self.trace_value(sink.ty, v)}); /* {self.label(sink.text())} */")
                 continue
-            fresh = f"self->f_{x.name}" if read is None or x.name in read else None
+            fresh = f"self->f_{x.name}" if read is None or x.name in read or \
+                (b.name, x.name) in self.shared_f_read else None
+            first = self.shared_inputs().get((b.name, x.name))
+            if first is not None:
+                # the first instance takes the message for all; the others repeat its trace
+                # event (the same sources, unchanged since: the same winner and value)
+                ct = self.ctype(sink.ty)
+                mine = self.deliver(sink, f"self->i_{x.name}", fresh, ids[id(sink)], "            ",
+                                    reader=b)
+                trace = self.deliver(sink, "tv_", None, ids[id(sink)], "            ", reader=b)
+                L += [f"        if ({idx_slot(inst)} == {first}u) {{ /* every instance's "
+                      f"{self.label(sink.text())} */"] + mine + ["        }", "#ifdef BL_TRACE",
+                      f"        else {{ {ct} tv_ = {self.fixed_ref(b.name, first)}.i_{x.name};"] + \
+                    trace + ["        }", "#endif"]
+                continue
             if not sink.inbound and not sink.nodes:
                 if fresh:
                     L.append(f"        {fresh} = 0;")

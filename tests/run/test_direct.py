@@ -150,6 +150,26 @@ def test_small_functions_are_inlined():
     assert "BL_INLINE" not in plain
 
 
+def test_inputs_every_instance_gets_alike_are_delivered_once():
+    # R.p (two priorities), R.q (a resolve) and S.q (a machine's transition) come from the same
+    # wires into every instance, from a source that runs before them all: the first instance
+    # takes the message, the others read its copy; kept per instance: R.n (a suppressor on
+    # R[1]'s), R.r (a ring), R.d (X, its delayed source, runs between R[1] and R[2]); R.e reads
+    # the sensor in place; none in the plain form
+    from blc.driver import compile_ir
+    from blc.emit_c import Emitter, emit
+    prog, rep = compile_ir(str(PROGRAMS / "shared_in.bl"))
+    assert prog is not None, rep.render()
+    e = Emitter(prog, "shared_in.bl")
+    e.direct_inputs()
+    assert e.shared_inputs() == {("R", "p"): 0, ("R", "q"): 0, ("S", "q"): 0}
+    assert Emitter(prog, "shared_in.bl", plain=True).shared_inputs() == {}
+    c, _h = emit(prog, "shared_in.h", "shared_in.bl")
+    run = c_function(c, "shared_in_b_R_run")
+    assert "s->g3[0].R.i_p" in run and "s->g3[0].R.f_q" in run and "self->i_n" in run
+    assert "s->g3[0].S.f_q" in c_function(c, "shared_in_b_S_run")
+
+
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
 def test_programs_tick_as_the_reference(prog, tmp_path):
     same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
