@@ -1677,7 +1677,17 @@ class Emitter:
             if not lines:
                 continue
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
-            if b.replicated:
+            if b.replicated and b.count <= self.ACT_ROLL_OVER and not self.plain:
+                # instance by instance, as the actuators' elements (constant addresses; the
+                # plain form keeps the loop)
+                L.append(f"    if ({cond}) {{")
+                for i in range(b.count):
+                    iid = f"{self.inst_ids()[b.name]}u + {i}u"
+                    L.append(f"        {{ {P}_b_{b.name} *self = &{self.fixed_ref(b.name, i)};")
+                    L += ["            " + x.replace("{iid}", iid) for x in lines]
+                    L.append("        }")
+                L.append("    }")
+            elif b.replicated:
                 iid = f"{self.inst_ids()[b.name]}u + k"
                 L.append(f"    if ({cond}) {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{b.name} *self = &{self.inst_k(b.name)};")
@@ -1707,12 +1717,18 @@ class Emitter:
                 # one loop a behavior, for every port delayed on all its instances
                 ports = sorted({pt for (bn2, _j, pt) in copied if bn2 == bn
                                 and all((bn, j, pt) in copied for j in range(b.count))})
+                body = []
+                for pt in ports:
+                    body.append(f"x->d_{pt} = x->o_{pt};")
+                    if any([ds_read(bn, j, pt) for j in range(b.count)]):
+                        body.append(f"x->ds_{pt} = x->s_{pt};")
+                if b.count <= self.ACT_ROLL_OVER and not self.plain:  # instance by instance
+                    for j in range(b.count):
+                        L.append(f"    {{ {P}_b_{bn} *x = &{self.fixed_ref(bn, j)}; {' '.join(body)} }}")
+                    continue
                 L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{bn} *x = &{self.inst_k(bn)};")
-                for pt in ports:
-                    L.append(f"        x->d_{pt} = x->o_{pt};")
-                    if any([ds_read(bn, j, pt) for j in range(b.count)]):
-                        L.append(f"        x->ds_{pt} = x->s_{pt};")
+                L += ["        " + x for x in body]
                 L.append("    } }")
                 continue
             ref = self.inst_ref(bn, i)

@@ -427,18 +427,57 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
         BL_DELIVERED(18, got, who, val);
     }
     /* 4. timers and counters of running behaviors advance */
-    if (1) { uint8_t k; for (k = 0u; k < 6u; k++) { legs_b_Leg *self = &s->b_Leg[k];
-        self->x_t = 0;
-        if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
-            self->x_t = 1;
-            BL_EVENT(BL_TRACE_TIMER, 0u + k, 0 * 4 + BL_TIMER_EXPIRE, 0);
-        } }
-    } }
+    if (1) {
+        { legs_b_Leg *self = &s->b_Leg[0];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 0u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+        { legs_b_Leg *self = &s->b_Leg[1];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 1u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+        { legs_b_Leg *self = &s->b_Leg[2];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 2u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+        { legs_b_Leg *self = &s->b_Leg[3];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 3u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+        { legs_b_Leg *self = &s->b_Leg[4];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 4u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+        { legs_b_Leg *self = &s->b_Leg[5];
+            self->x_t = 0;
+            if (self->t_t != 0u) { self->t_t--; if (self->t_t == 0u) {
+                self->x_t = 1;
+                BL_EVENT(BL_TRACE_TIMER, 0u + 5u, 0 * 4 + BL_TIMER_EXPIRE, 0);
+            } }
+        }
+    }
     /* 5. delayed wires see this tick's messages next tick */
-    { uint8_t k; for (k = 0u; k < 6u; k++) { legs_b_Leg *x = &s->b_Leg[k];
-        x->d_pass = x->o_pass;
-        x->ds_pass = x->s_pass;
-    } }
+    { legs_b_Leg *x = &s->b_Leg[0]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
+    { legs_b_Leg *x = &s->b_Leg[1]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
+    { legs_b_Leg *x = &s->b_Leg[2]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
+    { legs_b_Leg *x = &s->b_Leg[3]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
+    { legs_b_Leg *x = &s->b_Leg[4]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
+    { legs_b_Leg *x = &s->b_Leg[5]; x->d_pass = x->o_pass; x->ds_pass = x->s_pass; }
     /* 6. module activation requests take effect for the next tick */
     if (s->mod_off[0] && s->mod_active[0]) {
         s->mod_active[0] = 0;
