@@ -85,6 +85,7 @@ class Emitter:
         self.used_consts: set = set()
         self.fresh_read: dict = {}  # behavior -> inputs whose f_ flag its code reads
         self.slots: list | None = None  # while rendering one instance of a rolled loop
+        self.s_read: set = set()  # (behavior, output) whose sent flag some code tests
 
     # ---- types and values ------------------------------------------------------------
     def ctype(self, t: Type) -> str:
@@ -161,8 +162,7 @@ class Emitter:
             return f"self->v_{e.name}"
         if k == "in":
             b = cx.get("beh")
-            d = self.direct_inputs().get((b.name, e.name)) if b is not None else None
-            return d[1] if d else f"self->i_{e.name}"
+            return self.in_value(b, e.name) if b is not None else f"self->i_{e.name}"
         if k == "shared":
             return f"s->m_{e.module}.{e.access}.{e.name}"
         if k == "const":
@@ -363,11 +363,82 @@ class Emitter:
     def in_flag(self, b: ir.Behavior, port: str) -> str:
         """C for `a message arrived on input port this tick`, in b's rules."""
         d = self.direct_inputs().get((b.name, port))
-        return d[0] if d else f"self->f_{port}"
+        if d:
+            return d[0]
+        first = self.shared_inputs().get((b.name, port))
+        if first is not None:
+            self.shared_f_read.add((b.name, port))
+            return f"{self.fixed_ref(b.name, first)}.f_{port}"
+        return f"self->f_{port}"
 
     def in_value(self, b: ir.Behavior, port: str) -> str:
         d = self.direct_inputs().get((b.name, port))
-        return d[1] if d else f"self->i_{port}"
+        if d:
+            return d[1]
+        first = self.shared_inputs().get((b.name, port))
+        if first is not None:
+            return f"{self.fixed_ref(b.name, first)}.i_{port}"
+        return f"self->i_{port}"
+
+    def fixed_ref(self, name: str, index: int) -> str:
+        """Instance index of a replicated behavior, the same in every instance's code."""
+        self.groups()
+        if name in self.group_of:
+            return f"s->g{self.group_of[name]}[{index}].{name}"
+        return f"s->b_{name}[{index}]"
+
+    def shared_inputs(self) -> dict:
+        """(behavior, input) -> the instance whose copy of the input every instance reads: the
+        input of a replicated behavior whose instances all have the same wires (the same
+        sources, priorities and delays; no node, no source among them) and no source that runs
+        between its first and last instance in the schedule. Every instance then gets the same
+        messages, in the same ticks (they share a module, and its reset resets them alike), so
+        the first one's delivery is every one's: the others only repeat its trace events."""
+        if hasattr(self, "_shared_in"):
+            return self._shared_in
+        self._shared_in: dict = {}
+        self.shared_f_read: set = set()  # those whose arrived flag some rule reads
+        if self.plain:
+            return self._shared_in
+        p = self.p
+        direct = self.direct_inputs()
+        pos: dict = {}
+        for k, x in enumerate(p.schedule):
+            pos.setdefault((x.behavior, x.index), k)
+        for R in p.behaviors:
+            if not R.replicated or R.count < 2:
+                continue
+            at = [pos[(R.name, i)] for i in range(R.count) if (R.name, i) in pos]
+            if len(at) != R.count:
+                continue
+            lo, hi = min(at), max(at)
+            first = min(range(R.count), key=lambda i: pos[(R.name, i)])
+            for x in R.inputs:
+                if (R.name, x.name) in direct:
+                    continue
+                sinks = [p.in_sinks[(R.name, i, x.name)] for i in range(R.count)]
+
+                def wires(sk):
+                    return [(w.src.kind, w.src.name, w.src.index, w.src.port, w.src.elem, w.priority,
+                             w.delayed) for w in sk.inbound], sk.resolve
+                if any(sk.nodes for sk in sinks) or not sinks[0].inbound or \
+                        any(wires(sk) != wires(sinks[0]) for sk in sinks[1:]):
+                    continue
+                ok = True
+                for w in sinks[0].inbound:
+                    if w.src.kind != "out":
+                        continue
+                    if w.src.name == R.name:
+                        ok = False
+                        break
+                    src_at = [k for (bn, i), k in pos.items() if bn == w.src.name and
+                              (w.src.index is None or i == w.src.index)]
+                    if any(lo < k < hi for k in src_at):
+                        ok = False
+                        break
+                if ok:
+                    self._shared_in[(R.name, x.name)] = first
+        return self._shared_in
 
     def x_ArrayE(self, e: ir.ArrayE, cx):
         return f"(({self.ctype(e.ty)}){{{{" + ", ".join(self.expr(x, cx) for x in e.elems) + "}})"
@@ -423,7 +494,7 @@ class Emitter:
         if isinstance(s, ir.Send):
             oid = self.out_id(cx["beh"], s.port)
             return [f"{ind}self->o_{s.port} = {self.expr(s.value, cx)};",
-                    f"{ind}self->s_{s.port} = 1;",
+                    self.s_write(cx["beh"].name, s.port, f"{ind}self->s_{s.port} = 1;"),
                     f"{ind}BL_EVENT(BL_TRACE_SEND, {oid}, 0, "
                     f"{self.trace_value(s.value.ty, f'self->o_{s.port}')});"]
         if isinstance(s, ir.Start):
@@ -455,6 +526,7 @@ class Emitter:
     def context(self, header_name: str) -> dict:
         P, p = self.P, self.p
         self.direct_inputs()
+        self.shared_inputs()
         types = []
         for t in p.types:
             if isinstance(t, EnumT):
@@ -505,6 +577,14 @@ class Emitter:
         inits = [self.inst_init(b) for b in p.behaviors]
         mod_inits = [self.mod_init(m) for m in p.modules]
         tick_body = self.tick_body()
+        # every test of a sent flag is written now: drop the writes of the others
+        for r in runs:
+            r["body"] = self.resolve_s_writes(r["body"])
+            if r["enter"]:
+                r["enter"]["body"] = self.resolve_s_writes(r["enter"]["body"])
+        for f in self.step_fns:
+            f["body"] = self.resolve_s_writes(f["body"])
+        tick_body = self.resolve_s_writes(tick_body)
         consts = [(f"static const {self.ctype(t)} {P}_k_{n} = {self.init(t, v)};")
                   for n, t, v in p.consts if n in self.used_consts] + self._tables
         return {
@@ -802,6 +882,8 @@ class Emitter:
                 else:
                     sent = "1" if self.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
                     sent = "s->ticked" if late else sent
+                    if sent != "1" and not late:
+                        self.s_read.add((src.name, src.port))
                     forms.append((sent, f"{ref}.o_{src.port}{el}"))
             slots.append(self.slots)
         self.slots = None
@@ -858,10 +940,25 @@ class Emitter:
                 todo.extend(calls.get(n, ()))
         return seen
 
+    # a function of at most this many IR nodes and no loop is inlined wherever it is called
+    INLINE_NODES = 40
+
+    def fn_storage(self, f: ir.Function) -> str:
+        """BL_INLINE (always inlined with GCC and clang) for a small function without loops:
+        a filter called a few times in every instance costs an 8-bit CPU more to call (its
+        arguments moved into place, registers saved) than to run; else plain static (and
+        always in the plain form)."""
+        nodes = list(ir.walk(*f.body))
+        if self.plain:
+            return "static"
+        if len(nodes) <= self.INLINE_NODES and not any(isinstance(x, ir.For) for x in nodes):
+            return "BL_INLINE"
+        return "static"
+
     def function(self, f: ir.Function) -> dict:
         ret = "void" if f.ret.name == "void" else self.ctype(f.ret)
         args = "".join(f", {self.ctype(t)} l_{n}" for n, t in f.params)
-        sig = f"static {ret} {self.P}_fn_{f.name}(const {self.P}_params *prm{args})"
+        sig = f"{self.fn_storage(f)} {ret} {self.P}_fn_{f.name}(const {self.P}_params *prm{args})"
         body = ["    (void)prm;"] + [f"    (void)l_{n};" for n, _t in f.params]
         body += self.stmts(f.body, "    ", {})
         return {"name": f.name, "line": f.span.line, "sig": sig, "body": body}
@@ -871,7 +968,8 @@ class Emitter:
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
         if self.in_param(b):
             body.append("    (void)in;")
-        body += [f"    self->s_{x.name} = 0;" for x in b.outputs]  # nothing sent yet this tick
+        # nothing sent yet this tick
+        body += [self.s_write(b.name, x.name, f"    self->s_{x.name} = 0;") for x in b.outputs]
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.src}:{r.span.line}) */")
             if r.kind == "machine":
@@ -904,6 +1002,28 @@ class Emitter:
         sig = (f"static {noinline}void {P}_b_{b.name}_run({P}_state *s, {P}_b_{b.name} *self, "
                f"uint8_t index{self.in_param(b)})")
         return {"name": b.name, "line": b.span.line, "sig": sig, "body": body, "enter": enter}
+
+    S_MARK = "\x00sent:"
+
+    def s_write(self, bn: str, port: str, line: str) -> str:
+        """A write of behavior bn's sent flag for port: kept only where some code tests the
+        flag (resolve_s_writes, once the whole program is written); always in the plain form."""
+        return line if self.plain else f"{self.S_MARK}{bn}.{port}\x00{line}"
+
+    def resolve_s_writes(self, lines: list) -> list:
+        """Lines without the writes of sent flags that no code tests: an output whose every
+        reader takes its message as surely sent (surely_sent, surely_sent_late) needs none."""
+        out = []
+        for x in lines:
+            at = x.find(self.S_MARK)
+            if at >= 0:  # (an indent put before the mark) the mark, bn.port, NUL, the line
+                key, _, line = x[at + len(self.S_MARK):].partition("\x00")
+                bn, _, port = key.partition(".")
+                if (bn, port) not in self.s_read:
+                    continue
+                x = x[:at] + line
+            out.append(x)
+        return out
 
     def in_param(self, b: ir.Behavior) -> str:
         """The sensors, for a behavior whose rules read some where they are."""
@@ -1128,6 +1248,8 @@ class Emitter:
             return "s->ticked" if late else f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
         sent = "1" if self.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
         sent = "s->ticked" if late else sent
+        if sent != "1" and not late:
+            self.s_read.add((src.name, src.port))
         return sent, f"{ref}.o_{src.port}{el}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
@@ -1273,6 +1395,9 @@ class Emitter:
     def instance_body(self, inst, ids) -> list[str]:
         """Deliver, run, filter outputs: one instance's step 2, at 8 spaces of indent."""
         P, p = self.P, self.p
+
+        def idx_slot(inst):
+            return "0" if inst.index is None else self.slot(inst.index)
         b = self.behs[inst.behavior]
         L = []
         read = self.fresh_read.get(b.name)
@@ -1286,7 +1411,21 @@ class Emitter:
                 L.append(f"        BL_DELIVERED({self.slot(ids[id(sink)])}, {sent}, 0, "
                          f"{self.trace_value(sink.ty, v)}); /* {self.label(sink.text())} */")
                 continue
-            fresh = f"self->f_{x.name}" if read is None or x.name in read else None
+            fresh = f"self->f_{x.name}" if read is None or x.name in read or \
+                (b.name, x.name) in self.shared_f_read else None
+            first = self.shared_inputs().get((b.name, x.name))
+            if first is not None:
+                # the first instance takes the message for all; the others repeat its trace
+                # event (the same sources, unchanged since: the same winner and value)
+                ct = self.ctype(sink.ty)
+                mine = self.deliver(sink, f"self->i_{x.name}", fresh, ids[id(sink)], "            ",
+                                    reader=b)
+                trace = self.deliver(sink, "tv_", None, ids[id(sink)], "            ", reader=b)
+                L += [f"        if ({idx_slot(inst)} == {first}u) {{ /* every instance's "
+                      f"{self.label(sink.text())} */"] + mine + ["        }", "#ifdef BL_TRACE",
+                      f"        else {{ {ct} tv_ = {self.fixed_ref(b.name, first)}.i_{x.name};"] + \
+                    trace + ["        }", "#endif"]
+                continue
             if not sink.inbound and not sink.nodes:
                 if fresh:
                     L.append(f"        {fresh} = 0;")
@@ -1298,6 +1437,7 @@ class Emitter:
             sink = p.out_sinks.get((b.name, inst.index, x.name))
             if sink is not None:
                 # the output's own message is the stream its nodes act on
+                self.s_read.add((b.name, x.name))
                 L += self.deliver(sink, f"self->o_{x.name}", f"self->s_{x.name}",
                                   ids[id(sink)], "        ", start_got=f"self->s_{x.name}", reader=b)
         return L
@@ -1323,7 +1463,8 @@ class Emitter:
                 L += ["    " + x for x in body]
                 if b.outputs:
                     L.append("        } else {")
-                    L += [f"            self->s_{x.name} = 0;" for x in b.outputs]
+                    L += [self.s_write(b.name, x.name, f"            self->s_{x.name} = 0;")
+                          for x in b.outputs]
                 L.append("        }")
             L.append("    }")
         return L
@@ -1359,13 +1500,19 @@ class Emitter:
             L += self.block_code(block, ids)
         return L
 
+    # an actuator of more elements than this is delivered in one loop (where their wiring allows)
+    ACT_ROLL_OVER = 16
+
     def actuator_code(self, run, ids) -> list[str]:
-        """Step 3 for the elements of one actuator: rolled into a loop where possible."""
+        """Step 3 for the elements of one actuator: written out one by one (constant addresses,
+        the fields of other instances reached without a multiplication), rolled into a loop over
+        tables for a long array."""
         def body(sink):
-            target = f"s->out.{sink.name}" + (
+            where = "out->" if (sink.name, sink.index) in self.act_direct else "s->out."
+            target = f"{where}{sink.name}" + (
                 "" if sink.index is None else f".v[{self.slot(sink.index)}]")
             return self.deliver(sink, target, None, ids[id(sink)], "    ", reader=None)
-        if len(run) > 1:
+        if len(run) > self.ACT_ROLL_OVER:
             bodies, slots = [], []
             for sink in run:
                 self.slots = []
@@ -1380,6 +1527,39 @@ class Emitter:
         for sink in run:
             out += body(sink)
         return out
+
+    def direct_actuators(self) -> set:
+        """(actuator, element or None) of the actuator sinks that get a message in every tick:
+        one wire, no node, from a sensor or an output sent whenever it is read (surely_sent).
+        Their value never needs holding: step 3 writes it to *out, and step 7 copies only the
+        others out of the state."""
+        if self.plain:
+            return set()
+        got = set()
+        for sink in self.p.act_sinks:
+            if len(sink.inbound) == 1 and not sink.nodes:
+                x = sink.inbound[0]
+                if self.src_expr(x.src, x.delayed, None)[0] == "1":
+                    got.add((sink.name, sink.index))
+        return got
+
+    def write_actuators(self) -> list[str]:
+        """Step 7: *out gets every actuator not written there in step 3 (direct_actuators)."""
+        direct = self.act_direct
+        if not direct:
+            return ["    *out = s->out;"]
+        L = []
+        for n, t, *_ in self.p.actuators:
+            if (n, None) in direct:
+                continue
+            if isinstance(t, ArrayT) and (t.n <= self.ACT_ROLL_OVER or
+                                          any((n, i) in direct for i in range(t.n))):
+                # element by element (a struct copy is a loop on an 8-bit CPU)
+                L += [f"    out->{n}.v[{i}] = s->out.{n}.v[{i}];" for i in range(t.n)
+                      if (n, i) not in direct]
+            else:
+                L.append(f"    out->{n} = s->out.{n};")
+        return L
 
     def rolled_loop(self, indices, body, slots, cond, title, extra, index=True) -> list[str]:
         """One loop for n copies of body that differ only in their slots: a slot that is the
@@ -1456,17 +1636,33 @@ class Emitter:
             body += self.instances_code(seg, ids)
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in)",
-                                  "title": "step 2, " + ", ".join(parts), "body": body})
+                                  "title": "step 2, " + ", ".join(parts)
+                                           + ": deliver inputs, run rules, apply output nodes", "body": body})
             L.append(f"    {name}(s, in);")
         L.append("    /* 3. actuators: arbitration and nodes, holding the last value */")
+        self.act_direct = self.direct_actuators()
+        if self.act_direct:
+            L.append("    /* (an actuator that gets a message in every tick is written straight to *out) */")
         runs: list[list] = []
         for sink in p.act_sinks:
             if runs and sink.index is not None and runs[-1][-1].name == sink.name:
                 runs[-1].append(sink)
             else:
                 runs.append([sink])
+        act = []
         for run in runs:
-            L += self.actuator_code(run, ids)
+            act += self.actuator_code(run, ids)
+        if self.act_direct:
+            # a function of its own: *out and the state are two addresses to keep live
+            name = f"{P}_step3_actuators"
+            self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
+                                         f"const {P}_sensors *in, {P}_actuators *out)",
+                                  "title": "step 3, the actuators: arbitration and nodes",
+                                  "body": [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+                                           "    (void)in;"] + act})
+            L.append(f"    {name}(s, in, out);")
+        else:
+            L += act
         L.append("    /* 4. timers and counters of running behaviors advance */")
         for b in p.behaviors:
             lines = []
@@ -1481,7 +1677,17 @@ class Emitter:
             if not lines:
                 continue
             cond = f"s->mod_active[{self.mod_index[b.module]}]" if b.module else "1"
-            if b.replicated:
+            if b.replicated and b.count <= self.ACT_ROLL_OVER and not self.plain:
+                # instance by instance, as the actuators' elements (constant addresses; the
+                # plain form keeps the loop)
+                L.append(f"    if ({cond}) {{")
+                for i in range(b.count):
+                    iid = f"{self.inst_ids()[b.name]}u + {i}u"
+                    L.append(f"        {{ {P}_b_{b.name} *self = &{self.fixed_ref(b.name, i)};")
+                    L += ["            " + x.replace("{iid}", iid) for x in lines]
+                    L.append("        }")
+                L.append("    }")
+            elif b.replicated:
                 iid = f"{self.inst_ids()[b.name]}u + k"
                 L.append(f"    if ({cond}) {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{b.name} *self = &{self.inst_k(b.name)};")
@@ -1495,6 +1701,13 @@ class Emitter:
         L.append("    /* 5. delayed wires see this tick's messages next tick */")
         done = set()
         copied = self.copied_delayed()
+
+        def ds_read(bn, i, port) -> bool:
+            # the delayed flag is read unless `ticked` stands for it (surely_sent_late)
+            if self.surely_sent_late(ir.Source("out", bn, i, port)):
+                return False
+            self.s_read.add((bn, port))
+            return True
         for (bn, i, port) in sorted(copied, key=lambda k: (k[0], k[1] or 0, k[2])):
             b = self.behs[bn]
             if b.replicated and all((bn, j, port) in copied for j in range(b.count)):
@@ -1504,14 +1717,24 @@ class Emitter:
                 # one loop a behavior, for every port delayed on all its instances
                 ports = sorted({pt for (bn2, _j, pt) in copied if bn2 == bn
                                 and all((bn, j, pt) in copied for j in range(b.count))})
+                body = []
+                for pt in ports:
+                    body.append(f"x->d_{pt} = x->o_{pt};")
+                    if any([ds_read(bn, j, pt) for j in range(b.count)]):
+                        body.append(f"x->ds_{pt} = x->s_{pt};")
+                if b.count <= self.ACT_ROLL_OVER and not self.plain:  # instance by instance
+                    for j in range(b.count):
+                        L.append(f"    {{ {P}_b_{bn} *x = &{self.fixed_ref(bn, j)}; {' '.join(body)} }}")
+                    continue
                 L.append(f"    {{ {ktype(b.count)} k; for (k = 0u; k < {b.count}u; k++) {{ "
                          f"{P}_b_{bn} *x = &{self.inst_k(bn)};")
-                for pt in ports:
-                    L += [f"        x->d_{pt} = x->o_{pt};", f"        x->ds_{pt} = x->s_{pt};"]
+                L += ["        " + x for x in body]
                 L.append("    } }")
                 continue
             ref = self.inst_ref(bn, i)
-            L += [f"    {ref}.d_{port} = {ref}.o_{port};", f"    {ref}.ds_{port} = {ref}.s_{port};"]
+            L.append(f"    {ref}.d_{port} = {ref}.o_{port};")
+            if ds_read(bn, i, port):
+                L.append(f"    {ref}.ds_{port} = {ref}.s_{port};")
         L.append("    /* 6. module activation requests take effect for the next tick */")
         for sink in p.mod_sinks:
             k = self.mod_index[sink.name]
@@ -1532,7 +1755,9 @@ class Emitter:
             L.append(f"    s->mod_off[{k}] = 0;")
             if m.vars:
                 L.append(f"    s->m_{m.name}.prev = s->m_{m.name}.cur;")
-        L += ["    /* 7. write the actuators */", "    *out = s->out;", "    s->tick++;"]
+        L.append("    /* 7. write the actuators */")
+        L += self.write_actuators()
+        L.append("    s->tick++;")
         if self.uses_ticked():
             L.append("    s->ticked = 1; /* a delayed wire from an output sent every tick carries one from now on */")
         return L
