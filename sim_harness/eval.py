@@ -228,6 +228,12 @@ def summarise(res: list) -> list:
     row("flat_speed", "cm/s", 3, [r["forward_speed_cm_s"] for r in by["flat"]])
     row("flat_stepping_legs", "legs", 2.2, [r["mean_legs_in_swing"] for r in by["flat"]],
         "ground truth: feet more than 2 mm above the terrain under them (metrics.in_swing)")
+    # straightness: the paper gives no figure, but with equal step lengths on both sides the yaw balance
+    # (3.2, 4.3) is meant to keep the heading; a bias shows as every seed turning the same way
+    row("flat_heading_change", "deg", None, [abs(r["heading_deg"]) for r in by["flat"]],
+        "|heading change| over the run, initial to final body yaw")
+    row("flat_drift", "cm", None, [abs(r["distance_lateral_cm"]) for r in by["flat"]],
+        "|sideways displacement| across the initial heading")
     row("obstacles_1_5cm_speed", "cm/s", 2.5, [r["forward_speed_cm_s"] for r in by["field_1_5"]])
     row("obstacles_5cm_speed", "cm/s", 1.75, [r["forward_speed_cm_s"] for r in by["field_5"]])
     row("obstacles_5cm_stepping_legs", "legs", 1.8, [r["mean_legs_in_swing"] for r in by["field_5"]])

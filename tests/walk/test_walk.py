@@ -115,6 +115,20 @@ def test_tripod_emerges_from_fig5_tokens(flat):
     assert (x[-1] - x[0]) * 100 > 15.0              # it walks forward
 
 
+def test_a_flat_walk_keeps_its_heading(flat):
+    """3.2, 4.3: with equal step lengths on both sides the yaw balance keeps the heading. Over 6 s
+    (about 6 tripod cycles, 35 cm) the heading swings about 3 degrees either way as the tripods
+    alternate and the Fig. 5 start (the right legs step first) leaves a few degrees; averaged over
+    the last second it stays within 6 degrees, the body within 6 cm of its starting line. The
+    yaw balance over all six legs, a tripod's two-against-one swing read as a side ahead, had
+    turned it 28 degrees left by then and 14 cm aside."""
+    yaw = np.degrees(np.unwrap(metrics.yaw_of(flat["quat"])))
+    assert abs(yaw[-100:].mean() - yaw[0]) < 6.0
+    p = flat["pos"]
+    assert abs(p[-1, 1] - p[0, 1]) * 100 < 6.0
+    assert (p[-1, 0] - p[0, 0]) * 100 > 25.0
+
+
 def test_a_raised_leg_is_helped_by_the_balances(walk):
     """3.2: while leg 4 makes the first step the height balance extends the other legs (lifting
     the body) and the roll balance extends the legs on the raised leg's side more. The height
