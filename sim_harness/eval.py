@@ -153,7 +153,7 @@ def run_job(job):
     return traced(job) if job["kind"] == "traced" else episode(job)
 
 
-def jobs(seeds=SEEDS) -> list:
+def jobs(seeds=SEEDS, gait_png: str = "out/eval_gait_flat.png") -> list:
     J = []
     for s in seeds:
         for leg in range(6):
@@ -171,7 +171,7 @@ def jobs(seeds=SEEDS) -> list:
                       cmd=(-100, 0, 0), T=10.0))
         J.append(dict(id="turn_in_place", kind="traced", terrain="flat", seed=s, cmd=(0, 100, 0), T=10.0))
         J.append(dict(id="flat", kind="traced", terrain="flat", seed=s, T=20.0,
-                      gait_png="out/eval_gait_flat.png" if s == seeds[0] else None))
+                      gait_png=gait_png if s == seeds[0] else None))
         J.append(dict(id="field_1_5", kind="traced", terrain="field", tp=dict(h=0.015), seed=s, T=20.0))
         J.append(dict(id="field_5", kind="traced", terrain="field", tp=dict(h=0.05), seed=s, T=20.0))
         for h in (0.02, 0.04, 0.06, 0.08):
@@ -289,7 +289,8 @@ def main(argv=None) -> int:
     PROGRAM = a.program
     _controller()                       # compile once, before the workers fork
     seeds = tuple(range(a.seeds))
-    J = [j for j in jobs(seeds) if not a.only or j["id"] in a.only]
+    gait_png = os.path.join(os.path.dirname(a.out), "eval_gait_flat.png")    # beside the table
+    J = [j for j in jobs(seeds, gait_png) if not a.only or j["id"] in a.only]
     for j in J:
         j["params"] = {**extra, **j.get("params", {})}
     print(f"eval: {len(J)} runs of {PROGRAM}, seeds {seeds}, noise {NOISE:g}, {a.workers} workers",
@@ -304,7 +305,7 @@ def main(argv=None) -> int:
         json.dump([{k: v for k, v in r.items() if not isinstance(v, np.ndarray)} for r in res], f, indent=0,
                   default=str)
     print(table(rows))
-    print(f"wrote {a.out}, {runs}, out/eval_gait_flat.png")
+    print(f"wrote {a.out}, {runs}" + (f", {gait_png}" if any(j.get("gait_png") for j in J) else ""))
     return 0
 
 
