@@ -210,3 +210,25 @@ def test_steps_anticipation_tells_a_step_from_a_wall(walk):
     assert r["climbing"].any()
     r = Run(walk, Scenario("wall", {"dist": 0.05, "angle": 20.0})).run(6.0)
     assert any(b & 16 for b in r["body_reflexes"]) and not r["climbing"].any()
+
+
+def longest_run(flags):
+    """The longest stretch of consecutive True ticks."""
+    best = run = 0
+    for f in np.asarray(flags, bool):
+        run = run + 1 if f else 0
+        best = max(best, run)
+    return best
+
+
+def test_skip_at_the_end_of_travel_does_not_hold_a_step_for_ever(walk):
+    """3.1, 4.1: Skip retracts a leg by skip_back and re-issues its step higher. At an 8 cm step down
+    (walking on at full speed after it) the right middle leg, retracted to the end of its travel, meets
+    the edge as it swings: retracted further than the servo goes, the step waited in Lift for ever
+    and, never down, held its neighbours down with it: the robot stood still. Every step ends."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=8, noise=1.0),
+            params={"caution_speed": 100}).run(7.0)
+    st = r["stepping"]
+    for leg in range(6):
+        assert longest_run(st[:, leg]) < 300, leg      # no step lasts 3 s (land_timeout)
+        assert onsets(st[350:, leg]) >= 1, leg         # and every leg still steps after 3.5 s
