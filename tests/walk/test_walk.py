@@ -21,7 +21,8 @@ except ControllerError:
     HAVE_BLC = False
 pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
 
-LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing")
+LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing",
+          "descending")
 
 
 @pytest.fixture(scope="module")
@@ -232,3 +233,20 @@ def test_skip_at_the_end_of_travel_does_not_hold_a_step_for_ever(walk):
     for leg in range(6):
         assert longest_run(st[:, leg]) < 300, leg      # no step lasts 3 s (land_timeout)
         assert onsets(st[350:, leg]) >= 1, leg         # and every leg still steps after 3.5 s
+
+
+def test_cliff_avoidance_tells_a_step_down_from_a_cliff(walk, flat):
+    """5 (an extension): once a middle leg stands well below the rear leg behind it, the robot is half way
+    down a step (a middle leg reaches no deeper than 3 cm by itself): cliff avoidance lets the front legs
+    search there (the light `descending`) instead of backing the robot up the step. Never on flat ground
+    nor at a 20 cm cliff, where no middle leg gets down."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=1, noise=1.0)).run(25.0)
+    d = r["descending"]
+    assert d.any()
+    k = int(np.argmax(d))
+    assert r["pos"][k, 0] > 0.20                     # the middle hips (body centre) near the edge at 0.30
+    assert r["pos"][:, 0].max() > 0.50               # and it gets down: the body centre 20 cm past the edge
+    r = Run(walk, Scenario("step_down", {"h": 0.20, "at": 0.30}, seed=0, noise=1.0)).run(10.0)
+    assert not r["descending"].any()
+    assert r["pos"][:, 0].max() < 0.30
+    assert not flat["descending"].any()
