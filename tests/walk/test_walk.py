@@ -250,3 +250,13 @@ def test_cliff_avoidance_tells_a_step_down_from_a_cliff(walk, flat):
     assert not r["descending"].any()
     assert r["pos"][:, 0].max() < 0.30
     assert not flat["descending"].any()
+
+
+def test_the_climbing_mode_lasts_while_the_rear_legs_are_below_the_step(walk):
+    """5: steps anticipation's climbing mode (the light `climbing`) stays on while the body is nose up,
+    its rear legs still below an 8 cm step: a front leg searching on the top then does not start cliff
+    avoidance, which backed the robot down the step (seed 3: to 0.47 m, then down again)."""
+    r = Run(walk, Scenario("step_up", {"h": 0.08, "at": 0.30}, seed=3, noise=1.0)).run(20.0)
+    assert r["climbing"].any()
+    assert not any(b & 32 for b in r["body_reflexes"])  # cliff avoidance never fired
+    assert r["pos"][:, 0].max() > 0.50                  # the body centre 20 cm past the step's edge
