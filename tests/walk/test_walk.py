@@ -21,7 +21,8 @@ except ControllerError:
     HAVE_BLC = False
 pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
 
-LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing")
+LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing",
+          "descending")
 
 
 @pytest.fixture(scope="module")
@@ -226,3 +227,52 @@ def test_steps_anticipation_tells_a_step_from_a_wall(walk):
     assert r["climbing"].any()
     r = Run(walk, Scenario("wall", {"dist": 0.05, "angle": 20.0})).run(6.0)
     assert any(b & 16 for b in r["body_reflexes"]) and not r["climbing"].any()
+
+
+def longest_run(flags):
+    """The longest stretch of consecutive True ticks."""
+    best = run = 0
+    for f in np.asarray(flags, bool):
+        run = run + 1 if f else 0
+        best = max(best, run)
+    return best
+
+
+def test_skip_at_the_end_of_travel_does_not_hold_a_step_for_ever(walk):
+    """3.1, 4.1: Skip retracts a leg by skip_back and re-issues its step higher. At an 8 cm step down
+    (walking on at full speed after it) the right middle leg, retracted to the end of its travel, meets
+    the edge as it swings: retracted further than the servo goes, the step waited in Lift for ever
+    and, never down, held its neighbours down with it: the robot stood still. Every step ends."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=8, noise=1.0),
+            params={"caution_speed": 100}).run(7.0)
+    st = r["stepping"]
+    for leg in range(6):
+        assert longest_run(st[:, leg]) < 300, leg      # no step lasts 3 s (land_timeout)
+        assert onsets(st[350:, leg]) >= 1, leg         # and every leg still steps after 3.5 s
+
+
+def test_cliff_avoidance_tells_a_step_down_from_a_cliff(walk, flat):
+    """5 (an extension): once a middle leg stands well below the rear leg behind it, the robot is half way
+    down a step (a middle leg reaches no deeper than 3 cm by itself): cliff avoidance lets the front legs
+    search there (the light `descending`) instead of backing the robot up the step. Never on flat ground
+    nor at a 20 cm cliff, where no middle leg gets down."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=1, noise=1.0)).run(25.0)
+    d = r["descending"]
+    assert d.any()
+    k = int(np.argmax(d))
+    assert r["pos"][k, 0] > 0.20                     # the middle hips (body centre) near the edge at 0.30
+    assert r["pos"][:, 0].max() > 0.50               # and it gets down: the body centre 20 cm past the edge
+    r = Run(walk, Scenario("step_down", {"h": 0.20, "at": 0.30}, seed=0, noise=1.0)).run(10.0)
+    assert not r["descending"].any()
+    assert r["pos"][:, 0].max() < 0.30
+    assert not flat["descending"].any()
+
+
+def test_the_climbing_mode_lasts_while_the_rear_legs_are_below_the_step(walk):
+    """5: steps anticipation's climbing mode (the light `climbing`) stays on while the body is nose up,
+    its rear legs still below an 8 cm step: a front leg searching on the top then does not start cliff
+    avoidance, which backed the robot down the step (seed 3: to 0.47 m, then down again)."""
+    r = Run(walk, Scenario("step_up", {"h": 0.08, "at": 0.30}, seed=3, noise=1.0)).run(20.0)
+    assert r["climbing"].any()
+    assert not any(b & 32 for b in r["body_reflexes"])  # cliff avoidance never fired
+    assert r["pos"][:, 0].max() > 0.50                  # the body centre 20 cm past the step's edge
