@@ -125,6 +125,11 @@ int bl_ser_hello_check(const uint8_t *payload, uint16_t len, uint16_t tick_hz, u
  * unpack takes a payload of at least that size (a later version may append) and returns 0, else -1. */
 void bl_ser_status_pack(const bl_ser_counters *c, uint8_t *dst);
 int bl_ser_status_unpack(const uint8_t *payload, uint16_t len, bl_ser_counters *c);
+/* A robot's answer to a STATUS request f: the reply frame with the counters c, its seq *seq (then
+ * +1), on the wire in out (as bl_ser_encode; scratch holds BL_SER_HEADER + BL_SER_STATUS_SIZE +
+ * BL_SER_CRC). Returns the bytes to send, or 0 for a request with a payload (counted as length). */
+size_t bl_ser_status_reply(const bl_ser_frame *f, bl_ser_counters *c, uint16_t *seq, uint8_t *scratch,
+                           uint8_t *out);
 
 /* The number of scalars a layout carries (the COMMAND's indices are 0 .. this - 1). */
 uint16_t bl_ser_scalars(const bl_ser_layout *l);

@@ -85,14 +85,8 @@ static void on_frame(const bl_ser_frame *f)
             && bl_ser_seq_accept(&cmd_last, &cmd_have, f->seq, &cnt))
             bl_ser_command_apply(&bl_prog_sensors_layout, f->payload, f->len, &ovr, ovr_mask);
     } else if (f->type == BL_SER_STATUS) {
-        /* a host asking for the counters (a request is empty); a seq stream of its own, so the
-         * telemetry's stays gap-free */
-        if (f->len != 0) {
-            cnt.length++;
-        } else {       /* packed where send() puts the payload: no buffer of its own */
-            bl_ser_status_pack(&cnt, scratch + BL_SER_HEADER);
-            send(BL_SER_STATUS, status_seq++, scratch + BL_SER_HEADER, BL_SER_STATUS_SIZE);
-        }
+        /* a host asking for the counters; a seq stream of its own: the telemetry's stays gap-free */
+        bl_hal_tx(enc, bl_ser_status_reply(f, &cnt, &status_seq, scratch, enc));
     } else {
         cnt.type++;
     }

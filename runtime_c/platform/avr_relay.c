@@ -73,13 +73,8 @@ static void on_frame(const bl_ser_frame *f)
             quiet = 0;
         }
     } else if (f->type == BL_SER_STATUS) {
-        /* a host asking for the counters (a request is empty): answered linked or not */
-        if (f->len != 0) {
-            cnt.length++;
-        } else {       /* packed where send() puts the payload: no buffer of its own */
-            bl_ser_status_pack(&cnt, scratch + BL_SER_HEADER);
-            send(BL_SER_STATUS, status_seq++, scratch + BL_SER_HEADER, BL_SER_STATUS_SIZE);
-        }
+        /* a host asking for the counters: answered linked or not */
+        bl_hal_tx(enc, bl_ser_status_reply(f, &cnt, &status_seq, scratch, enc));
     } else {
         cnt.type++;
     }

@@ -302,6 +302,18 @@ void bl_ser_status_pack(const bl_ser_counters *c, uint8_t *dst)
     for (i = 0; i < BL_SER_STATUS_SIZE / 4u; i++) put_le(dst + 4u * i, (const uint8_t *)c + status_fields[i], 4);
 }
 
+size_t bl_ser_status_reply(const bl_ser_frame *f, bl_ser_counters *c, uint16_t *seq, uint8_t *scratch,
+                           uint8_t *out)
+{
+    if (f->len != 0) {
+        c->length++;
+        return 0;
+    }
+    /* packed where bl_ser_encode puts the payload: no buffer of its own */
+    bl_ser_status_pack(c, scratch + BL_SER_HEADER);
+    return bl_ser_encode(BL_SER_STATUS, (*seq)++, scratch + BL_SER_HEADER, BL_SER_STATUS_SIZE, scratch, out);
+}
+
 int bl_ser_status_unpack(const uint8_t *payload, uint16_t len, bl_ser_counters *c)
 {
     uint8_t i;
