@@ -276,3 +276,20 @@ def test_the_climbing_mode_lasts_while_the_rear_legs_are_below_the_step(walk):
     assert r["climbing"].any()
     assert not any(b & 32 for b in r["body_reflexes"])  # cliff avoidance never fired
     assert r["pos"][:, 0].max() > 0.50                  # the body centre 20 cm past the step's edge
+
+
+def test_the_yaw_balance_works_at_half_gain_at_a_step(walk):
+    """3.2, 5 (an extension): the yaw balance weighs the advance of the legs on the ground, but at a
+    step's face and half way up it legs stand on two levels, some pressed against the face (its
+    friction reads as support) where the gait did not put them: corrected at full gain, they turned
+    the robot. Seed 2 at an 8 cm step turned 45 degrees by 10 s, one side up and the other below, and
+    tipped over backwards (47 degrees) at 0.47 m. From the whiskers' touch at the face until the
+    climb ends the balance works at half its gain: the robot climbs square to the step."""
+    r = Run(walk, Scenario("step_up", {"h": 0.08, "at": 0.30}, seed=2, noise=1.0)).run(18.0)
+    yaw = np.degrees(np.unwrap(metrics.yaw_of(r["quat"])))
+    x = r["pos"][:, 0]
+    k = int(np.argmax(x > 0.30))                     # the middle hips over the step's edge
+    assert k > 0 and abs(yaw[:k] - yaw[0]).max() < 20.0
+    tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
+    assert tilt.max() < 45.0                         # not tipped over
+    assert x.max() > 0.50                            # and up: the body centre 20 cm past the edge
