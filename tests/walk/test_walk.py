@@ -276,3 +276,16 @@ def test_the_climbing_mode_lasts_while_the_rear_legs_are_below_the_step(walk):
     assert r["climbing"].any()
     assert not any(b & 32 for b in r["body_reflexes"])  # cliff avoidance never fired
     assert r["pos"][:, 0].max() > 0.50                  # the body centre 20 cm past the step's edge
+
+
+def test_whiskers_on_the_ground_below_a_step_down_are_no_wall(walk):
+    """5 (an extension): nose down over an 8 cm step down's edge the whiskers touch the floor below;
+    wall avoidance does not count that as a wall (it turned the robot along the edge and backed it
+    off: seed 4 stopped at 0.49 m with the light on 762 ticks); steps anticipation still hears them."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=4, noise=1.0)).run(20.0)
+    br = np.array(r["body_reflexes"])
+    nose_up = -np.degrees(np.arcsin(np.clip(2 * (r["quat"][:, 0] * r["quat"][:, 2]
+                                                     - r["quat"][:, 3] * r["quat"][:, 1]), -1, 1)))
+    assert ((br & 8) != 0).any() and nose_up.min() < -10.0   # the whiskers met the floor, nose down
+    assert np.count_nonzero(br & 16) < 50                       # wall avoidance let them be
+    assert r["pos"][:, 0].max() > 0.50                          # and the robot got down the step
