@@ -242,9 +242,11 @@ def test_skip_at_the_end_of_travel_does_not_hold_a_step_for_ever(walk):
     """3.1, 4.1: Skip retracts a leg by skip_back and re-issues its step higher. At an 8 cm step down
     (walking on at full speed after it) the right middle leg, retracted to the end of its travel, meets
     the edge as it swings: retracted further than the servo goes, the step waited in Lift for ever
-    and, never down, held its neighbours down with it: the robot stood still. Every step ends."""
+    and, never down, held its neighbours down with it: the robot stood still. Every step ends. (9 s: the
+    body sinking while cliff avoidance waits, its front and rear legs searching, the left front leg's step
+    ends after 2.7 s, at 7.2 s, and the others wait for it.)"""
     r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=8, noise=1.0),
-            params={"caution_speed": 100}).run(7.0)
+            params={"caution_speed": 100}).run(9.0)
     st = r["stepping"]
     for leg in range(6):
         assert longest_run(st[:, leg]) < 300, leg      # no step lasts 3 s (land_timeout)
@@ -289,3 +291,20 @@ def test_whiskers_on_the_ground_below_a_step_down_are_no_wall(walk):
     assert ((br & 8) != 0).any() and nose_up.min() < -10.0   # the whiskers met the floor, nose down
     assert np.count_nonzero(br & 16) < 50                       # wall avoidance let them be
     assert r["pos"][:, 0].max() > 0.50                          # and the robot got down the step
+
+
+def test_waiting_at_a_step_down_the_body_sinks_when_its_rear_legs_search_too(walk):
+    """5 (an extension): while cliff avoidance waits the height balance holds the body up (lowered towards
+    the corner with no support it tips over a cliff's edge), but nose down over an 8 cm step, front feet
+    near the floor, the rear legs lose the top too: the body, too high at both ends, sinks, and the robot
+    gets down (seed 10: 0.43 m in 25 s, the cliff light on 1265 ticks, without). At a 20 cm cliff the body
+    tips further (onto the edge) and keeps its height: the robot stays on the platform."""
+    r = Run(walk, Scenario("step_down", {"h": 0.08, "at": 0.30}, seed=10, noise=1.0)).run(20.0)
+    br = np.array(r["body_reflexes"])
+    assert 0 < np.count_nonzero(br & 32) < 600
+    assert r["pos"][:, 0].max() > 0.50
+    r = Run(walk, Scenario("step_down", {"h": 0.20, "at": 0.30}, seed=1, noise=1.0)).run(12.0)
+    assert any(b & 32 for b in r["body_reflexes"])
+    assert r["pos"][:, 0].max() < 0.30
+    tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
+    assert tilt.max() < 45.0
