@@ -35,7 +35,7 @@
  * BL_UNROLL says: its step keeps more addresses live than an 8-bit CPU has registers. For
  * walk.bl on an ATmega2560 with avr-gcc -Os -flto (bench/firmware.py --program
  * controllers/walk.bl --mcu atmega2560, with and without -D BL_UNROLL=1): about 400 cycles a
- * tick fewer (of 13.3k) for about 1.4 KB more flash. */
+ * tick fewer (of 14.3k) for about 1.4 KB more flash. */
 #ifndef BL_UNROLL
 #define BL_UNROLL 0
 #endif
