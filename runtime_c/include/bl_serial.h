@@ -115,6 +115,14 @@ int bl_ser_rx_byte(bl_ser_rx *rx, uint8_t b, bl_ser_frame *f, bl_ser_counters *c
  * Returns 1 (and updates *last) for a frame to use, 0 for a duplicate or an older one. */
 int bl_ser_seq_accept(uint16_t *last, uint8_t *have, uint16_t seq, bl_ser_counters *c);
 
+/* A SENSORS or ACTUATORS frame: its payload is `prefix` bytes, then a layout's values. Returns 1
+ * when its length is right, every value valid (unpacked into dst) and its seq newer than *last
+ * (as bl_ser_seq_accept); else 0, counted in c as length, value or by the sequence check. dst may
+ * be written even then (a bad value's run, an old frame's values): give a scratch struct, and
+ * copy it on 1. */
+int bl_ser_take(const bl_ser_layout *l, const bl_ser_frame *f, uint16_t prefix, void *dst, uint16_t *last,
+                uint8_t *have, bl_ser_counters *c);
+
 /* The hello payload (BL_SER_HELLO_SIZE bytes) and its check against ours: 0 when they match. */
 void bl_ser_hello_pack(uint8_t *dst, uint8_t role, uint16_t tick_hz, uint16_t sensors_wire,
                        uint16_t actuators_wire, const uint8_t hash[32]);

@@ -72,11 +72,11 @@ static void on_frame(const bl_ser_frame *f)
                           (uint16_t)BL_PROG_ACTUATORS_WIRE, bl_prog_layout_hash);
         send(BL_SER_HELLO, tx_seq++, p, (uint16_t)sizeof p);
     } else if (f->type == BL_SER_SENSORS) {
-        if (f->len != BL_PROG_SENSORS_WIRE) {
-            cnt.length++;
-        } else if (bl_ser_unpack(&bl_prog_sensors_layout, f->payload, &sens) != 0) {
-            cnt.value++;
-        } else if (bl_ser_seq_accept(&sens_last, &sens_have, f->seq, &cnt)) {
+        /* into a copy: a bad or old frame must not leave its values in the readings that the
+         * firmware's own ticks keep for what the HAL does not read */
+        static BL_PROG_SENSORS got;
+        if (bl_ser_take(&bl_prog_sensors_layout, f, 0, &got, &sens_last, &sens_have, &cnt)) {
+            sens = got;
             quiet = 0;
             tick(f->seq);
         }

@@ -63,11 +63,7 @@ static void on_frame(const bl_ser_frame *f)
     } else if (f->type == BL_SER_ACTUATORS) {
         static BL_PROG_ACTUATORS a;
         if (!linked) return;          /* a host of another program, or none yet: not ours to obey */
-        if (f->len != BL_PROG_ACT_PAYLOAD) {
-            cnt.length++;
-        } else if (bl_ser_unpack(&bl_prog_actuators_layout, f->payload + BL_SER_ACT_PREFIX, &a) != 0) {
-            cnt.value++;
-        } else if (bl_ser_seq_accept(&act_last, &act_have, f->seq, &cnt)) {
+        if (bl_ser_take(&bl_prog_actuators_layout, f, BL_SER_ACT_PREFIX, &a, &act_last, &act_have, &cnt)) {
             act = a;
             bl_hal_servos(&act);
             quiet = 0;

@@ -251,6 +251,20 @@ int bl_ser_seq_accept(uint16_t *last, uint8_t *have, uint16_t seq, bl_ser_counte
     return 1;
 }
 
+int bl_ser_take(const bl_ser_layout *l, const bl_ser_frame *f, uint16_t prefix, void *dst, uint16_t *last,
+                uint8_t *have, bl_ser_counters *c)
+{
+    if (f->len != (uint16_t)(prefix + l->wire_size)) {
+        c->length++;
+        return 0;
+    }
+    if (bl_ser_unpack(l, f->payload + prefix, dst) != 0) {
+        c->value++;
+        return 0;
+    }
+    return bl_ser_seq_accept(last, have, f->seq, c);
+}
+
 static void put_u16(uint8_t *p, uint16_t v)
 {
     p[0] = (uint8_t)(v & 0xFFu);

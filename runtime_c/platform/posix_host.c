@@ -306,15 +306,7 @@ static void on_tick_frame(host *h, const bl_ser_frame *f, void *user)
         h->c.type++;
         return;
     }
-    if (f->len != BL_PROG_SENSORS_WIRE) {
-        h->c.length++;
-        return;
-    }
-    if (bl_ser_unpack(&bl_prog_sensors_layout, f->payload, &s) != 0) {
-        h->c.value++;
-        return;
-    }
-    if (!bl_ser_seq_accept(&in->last_seq, &in->have_seq, f->seq, &h->c)) return;
+    if (!bl_ser_take(&bl_prog_sensors_layout, f, 0, &s, &in->last_seq, &in->have_seq, &h->c)) return;
     if (in->fresh) h->skipped++;     /* two in one tick: the newer one is used */
     in->sensors = s;
     in->fresh++;
@@ -524,15 +516,8 @@ static void on_telemetry(host *h, const bl_ser_frame *f, void *user)
         h->c.type++;
         return;
     }
-    if (f->len != BL_PROG_ACT_PAYLOAD) {
-        h->c.length++;
+    if (!bl_ser_take(&bl_prog_actuators_layout, f, BL_SER_ACT_PREFIX, &a, &tm->last_seq, &tm->have_seq, &h->c))
         return;
-    }
-    if (bl_ser_unpack(&bl_prog_actuators_layout, f->payload + BL_SER_ACT_PREFIX, &a) != 0) {
-        h->c.value++;
-        return;
-    }
-    if (!bl_ser_seq_accept(&tm->last_seq, &tm->have_seq, f->seq, &h->c)) return;
     tm->fresh++;
     h->ticks++;        /* on board, a tick is one the robot reported */
 }

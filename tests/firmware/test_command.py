@@ -146,3 +146,44 @@ def test_enum_commands_by_name_or_number(built):
         assert p.returncode == 2, (bad, p.stderr)
         assert f"`{bad.split('=')[1]}` is not a value of sensor cmd_mode (its members: Still=0 Fast=1 Reverse=2)" \
             in p.stderr, p.stderr
+
+
+def test_an_old_sensor_frame_leaves_nothing_in_the_readings(built, tmp_path):
+    # on board, the readings the firmware keeps for what its HAL does not read (cmd_turn here) are
+    # a good, newer SENSORS frame's alone: an older frame (counted as `order`) is unpacked aside
+    # and dropped, and once the frames stop the firmware's own ticks still read cmd_turn 7
+    import select
+    import tty
+    from sim_harness import serial_proto as sp
+    prog = built["prog"]
+
+    def reading(seq, turn):
+        r = prog.sensors.zeros()
+        r["cmd_turn"] = turn
+        return sp.encode_frame(sp.SENSORS, seq, prog.sensors.pack(r))
+    hello = sp.encode_frame(sp.HELLO, 0, prog.hello(sp.ROLE_CONTROLLER))
+    fw = fsim.PtyFirmware(built["runner"], built["elf"], str(tmp_path / "events.log"), seconds=3, adc=ADC)
+    fd = os.open(fw.path, os.O_RDWR | os.O_NOCTTY)
+    tty.setraw(fd)
+    rx, got = sp.Rx(prog.max_frame + 8), []
+    try:
+        end = time.monotonic() + 20
+        while not any(t == sp.HELLO for t, _s, _p in got) and time.monotonic() < end:
+            os.write(fd, hello)
+            if select.select([fd], [], [], 0.1)[0]:
+                got += rx.feed(os.read(fd, 4096))
+        os.write(fd, reading(5, 7) + reading(3, -50) + sp.encode_frame(sp.STATUS, 1, b""))
+        # the firmware's own ticks, 0.5 s after the last SENSORS frame: telemetry acked 0, 1, ...
+        while not any(t == sp.ACTUATORS and p[:2] == b"\x05\x00" for t, _s, p in got) or \
+                sum(t == sp.ACTUATORS and p[:2] != b"\x05\x00" for t, _s, p in got) < 5:
+            assert time.monotonic() < end, got
+            if select.select([fd], [], [], 0.1)[0]:
+                got += rx.feed(os.read(fd, 4096))
+    finally:
+        os.close(fd)
+        fw.finish(stop=True)
+    status = [sp.status_counts(p) for t, _s, p in got if t == sp.STATUS]
+    assert status and status[0]["order"] == 1, status
+    acts = [prog.act_unpack(p)[2] for t, _s, p in got if t == sp.ACTUATORS]
+    for rec in acts:                  # commanded.bl: alpha[i] = ... + cmd_turn * (i - 2)
+        assert int(rec["alpha"][0]) - int(rec["alpha"][2]) == -2 * 7, rec

@@ -34,9 +34,7 @@ long bl_fuzz_feed(const uint8_t *p, size_t n, uint32_t *counts, uint8_t *mask_ou
             continue;
         }
         if (f.type != BL_SER_SENSORS) { c.type++; continue; }
-        if (f.len != BL_PROG_SENSORS_WIRE) { c.length++; continue; }
-        if (bl_ser_unpack(&bl_prog_sensors_layout, f.payload, &s) != 0) { c.value++; continue; }
-        if (bl_ser_seq_accept(&last, &have, f.seq, &c)) used++;
+        if (bl_ser_take(&bl_prog_sensors_layout, &f, 0, &s, &last, &have, &c)) used++;
     }
     if (counts) {
         const uint32_t *q = &c.frames;
