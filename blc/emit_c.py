@@ -1287,11 +1287,11 @@ class Emitter:
                  f"{ind}    uint8_t got = 0;", f"{ind}    int32_t who = -1;",
                  f"{ind}    if ({sent}) {{ /* {self.label(x.src.text())} @{x.priority} */",
                  f"{ind}        {target} = {v};", f"{ind}        got = 1;", f"{ind}        who = 0;",
-                 f"{ind}    }}",
-                 f"{ind}    {fresh} = got;" if fresh is not None else f"{ind}    (void)got;",
-                 f"{ind}    BL_DELIVERED({self.slot(sink_id)}, got, who, "
-                 f"{self.trace_value(sink.ty, target)});",
-                 f"{ind}}}"]
+                 f"{ind}    }}"]
+            if fresh is not None:
+                L.append(f"{ind}    {fresh} = got;")
+            L += [f"{ind}    BL_DELIVERED({self.slot(sink_id)}, got, who, {self.trace_value(sink.ty, target)});",
+                  f"{ind}}}"]
             return L
         L = [f"{ind}{{ /* {self.label(sink.text())} */",
              f"{ind}    uint8_t got = {start_got};", f"{ind}    int32_t who = -1;",

@@ -14,6 +14,7 @@ import argparse
 import glob
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -22,6 +23,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gen_serial_layout import generate  # noqa: E402
+from sim_harness.serial_proto import scalars_of  # noqa: E402
 
 RUNTIME = os.path.join(ROOT, "runtime_c")
 HOST_CFLAGS = ["-O2", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"]
@@ -96,20 +98,10 @@ def boards() -> list:
 
 
 def f64_fields(section: dict) -> list:
-    """The f64 scalars of a manifest's sensors or actuators, by name (`pose.x`, `v[]`)."""
-    found = []
-
-    def walk(name: str, t: dict) -> None:
-        if t["kind"] == "array":
-            walk(name + "[]", t["elem"])
-        elif t["kind"] == "struct":
-            for f in t["fields"]:
-                walk(f"{name}.{f['name']}", f["type"])
-        elif t["kind"] == "float" and t["size"] == 8:
-            found.append(name)
-    for f in section["fields"]:
-        walk(f["name"], f["type"])
-    return found
+    """The f64 scalars of a manifest's sensors or actuators, by name (an array's elements once: `v[].x`)."""
+    names = [re.sub(r"\[\d+\]", "[]", sc.name) for sc in scalars_of(section["fields"])
+             if sc.type["kind"] == "float" and sc.size == 8]
+    return list(dict.fromkeys(names))
 
 
 def build_firmware(program: str, out: str, mcu: str = "atmega328p", extra: list | None = None,

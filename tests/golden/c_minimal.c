@@ -125,7 +125,6 @@ void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators
             got = 1;
             who = 0;
         }
-        (void)got;
         BL_DELIVERED(1, got, who, s->out.led);
     }
     /* 4. timers and counters of running behaviors advance */
