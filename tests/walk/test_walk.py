@@ -416,7 +416,6 @@ def test_over_the_serial_link_a_stance_leg_that_lost_its_load_comes_down_slowly(
     assert deepest < 150, f"a stance leg's dip went {deepest / 10:.1f} degrees below where it stood"
 
 
-@pytest.mark.xfail(strict=True, reason="walk2's test passes on its branch; merged with walk's gait changes (down_grace, the rear delay) the slowest landing is heard after 23 ticks, not under 22; issue 12")
 def test_over_the_serial_link_a_step_s_landing_is_heard_against_the_leg_s_own_reading(walk):
     # a touchdown after a step: the reading rises contact_rise above what the leg read in the air
     # (its per-seed offset and its descent's damping ride on both), not to the absolute contact_on,

@@ -1,0 +1,49 @@
+"""controllers/walk.bl on flat ground over the paper's serial link (issue 12): the whole controller's
+gait as the 1997 robot walked it, a reading 110..210 ms old when its command reaches the servos."""
+import os
+
+import numpy as np
+import pytest
+
+from sim_harness.controller import ControllerError, find_blc, load_program
+from sim_harness.loop import Episode, Scenario
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+try:
+    find_blc()
+    HAVE_BLC = True
+except ControllerError:
+    HAVE_BLC = False
+pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
+
+
+def lights(walk, seconds, names, seed=0, params=None, **sc):
+    """One run over the paper's link, noise 1: the named lights each tick, and the body's x."""
+    c = walk.clone()
+    ep = Episode(c, Scenario(sc.pop("terrain", "flat"), seed=seed, noise=1.0, link="paper", **sc))
+    for k, v in (params or {}).items():     # after Episode: P_init resets parameters
+        c.params()[k] = v
+    rec = {k: [] for k in names}
+    x = []
+    for _ in range(int(round(seconds * 100))):
+        ep.tick()
+        for k in names:
+            rec[k].append(np.array(c.actuator(k), dtype=bool))
+        x.append(ep.sensors.truth(ep.d)["pos"][0])
+    return {k: np.array(v) for k, v in rec.items()}, np.array(x)
+
+
+def test_no_sound_leg_leaves_the_gait_ring_on_flat_ground(walk):
+    # faults.bl's LegCheck took a leg whose swing never read below -hang_force out of the ring; over the
+    # link the sound legs' lowest swing reading spans -31..-150 (gain and offset per channel), and at
+    # frozen_lifts 2 seed 0's RR was out at 2.4 s, LR at 17 s: the robot limped on four legs (2.06 cm/s)
+    rec, x = lights(walk, 4.0, ("leg_lost", "stepping"))
+    assert not rec["leg_lost"].any(), np.nonzero(rec["leg_lost"].any(axis=0))[0]
+    steps = (rec["stepping"][1:] & ~rec["stepping"][:-1]).sum(axis=0)
+    assert steps.min() >= 1, steps
