@@ -17,9 +17,17 @@ import numpy as np
 from .model import NLEGS
 from .sensors import ANALOG_SLICES, SENSOR_SHAPES, SWITCH_SLICES, as_dict
 
+from blc.paths import RUNTIME as _RUNTIME
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RUNTIME = os.path.join(ROOT, "runtime_c")
-BUILD = os.path.join(ROOT, "build", "sim")
+# bl_runtime.h and the platform sources: the installed blc's copy (blc/data/runtime_c), else the
+# checkout's, where blc.paths finds them
+RUNTIME = str(_RUNTIME)
+# the built libraries: build/sim/ of a checkout; an installed sim_harness (ROOT is site-packages)
+# builds into the user's cache
+BUILD = (os.path.join(ROOT, "build", "sim") if os.path.isfile(os.path.join(ROOT, "pyproject.toml"))
+         else os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                           "blc", "sim"))
 CFLAGS = ["-O2", "-std=c99", "-fPIC", "-shared"]
 # 0.1 degree servo steps -> radians
 UNIT_RAD = np.pi / 1800.0
@@ -99,7 +107,7 @@ def find_blc() -> list:
 
 def _run(cmd: list, what: str) -> str:
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        p = subprocess.run(cmd, capture_output=True, text=True)
     except OSError as e:
         raise ControllerError(f"{what}: cannot run {cmd[0]}: {e}") from None
     if p.returncode != 0:
@@ -143,7 +151,7 @@ def build_library(c_path: str, manifest: dict, cc: str | None = None, runtime: b
             return lib
         tmp = lib + f".tmp{os.getpid()}"
         inc = ["-I", os.path.join(RUNTIME, "include"), "-I", os.path.dirname(os.path.abspath(c_path))]
-        _run([cc] + CFLAGS + inc + srcs + ["-o", tmp, "-lm"], f"building {os.path.relpath(c_path, ROOT)}")
+        _run([cc] + CFLAGS + inc + srcs + ["-o", tmp, "-lm"], f"building {os.path.basename(c_path)}")
         with open(os.path.join(out_dir, "manifest.json"), "w") as f:
             json.dump(manifest, f, indent=1, sort_keys=True)
         os.replace(tmp, lib)

@@ -13,7 +13,11 @@ from .model import SERVO_MAGIC, SERVO_NUSER, ModelError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SRC = os.path.join(HERE, "servo.c")
-BUILD = os.path.join(os.path.dirname(HERE), "build", "sim")
+# build/sim/ of a checkout; an installed sim_harness builds into the user's cache (controller.BUILD)
+BUILD = (os.path.join(os.path.dirname(HERE), "build", "sim")
+         if os.path.isfile(os.path.join(os.path.dirname(HERE), "pyproject.toml"))
+         else os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                           "blc", "sim"))
 INCLUDE = os.path.join(os.path.dirname(os.path.abspath(mujoco.__file__)), "include")
 
 _LIB = None

@@ -140,3 +140,53 @@ def test_an_installed_blc_builds_and_runs_a_program_importing_genghis(installed,
     r = _run(installed, "./sway", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout == "10 0\n20 0\n30 0\n50 hz\n"
+
+
+def _sim_deps():
+    """This environment's site-packages (numpy, mujoco, matplotlib) for the installed venv's
+    PYTHONPATH, None without the sim extras. It holds no blc or sim_harness: the editable install's
+    finder is a .pth file, which Python reads in site folders only, not on PYTHONPATH."""
+    try:
+        import matplotlib
+        import mujoco
+        import numpy
+    except ImportError:
+        return None
+    site = pathlib.Path(numpy.__file__).parent.parent
+    for m in (mujoco, matplotlib):
+        if pathlib.Path(m.__file__).parent.parent != site:
+            return None
+    assert not (site / "blc").exists() and not (site / "sim_harness").exists()
+    return site
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")
+def test_an_installed_sim_harness_builds_a_controller_with_the_packaged_runtime(installed,
+                                                                                 tmp_path):
+    deps = _sim_deps()
+    if deps is None:
+        pytest.skip("numpy and mujoco are not installed (the sim extras)")
+    (tmp_path / "sway.bl").write_text(PROGRAM)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env.update(PYTHONPATH=str(deps), XDG_CACHE_HOME=str(tmp_path / "cache"))
+    env["PATH"] = f"{installed / 'bin'}{os.pathsep}{env.get('PATH', '')}"
+    py = str(installed / "bin" / "python")
+    r = subprocess.run([py, "-m", "sim_harness", "--program", "sway.bl", "--terrain", "flat",
+                        "--seed", "0", "--duration", "0.2", "--out", "out"],
+                       capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([py, "-c", "import sim_harness, sim_harness.controller as c, "
+                        "sim_harness.servo as s; print(sim_harness.__file__); print(c.RUNTIME); "
+                        "print(c.BUILD); print(s.BUILD)"],
+                       capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    pkg, runtime, build, servo_build = r.stdout.split()
+    assert pathlib.Path(pkg).is_relative_to(installed)
+    assert pathlib.Path(runtime).is_relative_to(installed), runtime
+    assert (pathlib.Path(runtime) / "include" / "bl_runtime.h").is_file()
+    # the run built the controller, servo.c and sensors.c there, not in the checkout
+    built = sorted(p.name for p in (tmp_path / "cache" / "blc" / "sim").glob("*/*.so"))
+    assert any(n.startswith("libsway") for n in built), built
+    assert "libgenghis_servo.so" in built, built
+    for b in (build, servo_build):
+        assert pathlib.Path(b).is_relative_to(tmp_path / "cache"), b
