@@ -96,7 +96,7 @@ def _trace_table(p: ir.Program) -> dict:
     e = Emitter(p, "")
     sinks = []
     for s in e.sink_ids():
-        sinks.append({"sink": s.text(), "kind": s.kind,
+        sinks.append({"sink": s.text(), "kind": s.kind, "type": type_desc(s.ty),
                       "from": [x.src.text() for x in s.inbound],
                       "nodes": [{"id": n.id, "kind": n.kind, "by": n.control.text()}
                                 for n in s.nodes]})

@@ -52,6 +52,13 @@ def _bits(t: dict) -> int:
     return 1 if t["kind"] == "bool" else 8 * t["size"]
 
 
+def valued(sink: dict) -> bool:
+    """Whether the trace carries the values delivered to a sink: scalars but floats (the hook's
+    value is an int64; aggregates and floats report 0). A manifest without types: yes."""
+    t = sink.get("type")
+    return t is None or t["kind"] in ("int", "bool", "fixed", "enum")
+
+
 def _raw(x, t: dict):
     """A scalar as the integer (or float) the C struct holds: fixed point as its count."""
     if t["kind"] == "bool":
@@ -113,7 +120,8 @@ class TraceLog:
 
     def rows(self):
         """One dict a tick: tick, every sensor and actuator scalar, each sink's winner
-        (`d:SINK`, empty when nothing arrived), each machine's state (`state:INSTANCE`), each
+        (`d:SINK`, empty when nothing arrived) and the value it delivered (`v:SINK`, scalars
+        only, raw as the C holds it, empty when nothing arrived), each machine's state (`state:INSTANCE`), each
         message sent on an output (`o:OUTPUT`, empty when none), each node's window (`w:NODE`,
         ticks it still covers counting this one, 0 when closed), each timer running at the end
         of the tick (`t:INSTANCE.TIMER`) and each module active in the tick (`m:MODULE`)."""
@@ -144,12 +152,13 @@ class TraceLog:
                 row["s:" + name] = _raw(_get(sv, path), ty)
             for name, ty, path in acols:
                 row["a:" + name] = _raw(_get(av, path), ty)
-            won, sent, window = {}, {}, {}
+            won, got, sent, window = {}, {}, {}, {}
             mod_now = dict(active)
             while k < len(ev) and ev[k][0] == t:
                 _t, kind, what, who, value = ev[k]
                 if kind == TRACE_DELIVER:
                     won[what] = self.winner(self.sinks[what], who)
+                    got[what] = value
                 elif kind == TRACE_STATE:
                     state[what] = self.insts[what]["states"][who]
                 elif kind == TRACE_WINDOW:
@@ -163,6 +172,8 @@ class TraceLog:
                 k += 1
             for j, sink in enumerate(self.sinks):
                 row["d:" + sink["sink"]] = won.get(j, "")
+                if valued(sink):
+                    row["v:" + sink["sink"]] = got.get(j, "")
             for i in machines:
                 row["state:" + i["instance"]] = state[i["id"]]
             for j, name in enumerate(outputs):
@@ -196,6 +207,7 @@ class TraceLog:
         cols += ["s:" + n for n, _t, _p in scalars(self.man["sensors"]["fields"])]
         cols += ["a:" + n for n, _t, _p in scalars(self.man["actuators"]["fields"])]
         cols += ["d:" + s["sink"] for s in self.sinks]
+        cols += ["v:" + s["sink"] for s in self.sinks if valued(s)]
         cols += ["state:" + i["instance"] for i in self.man["trace"]["instances"] if i["states"]]
         cols += ["o:" + n for n in self.man["trace"].get("outputs", [])]
         cols += ["w:" + n for _id, n in self.node_columns()]
@@ -255,6 +267,12 @@ class TraceLog:
             vid = next(ids)
             hdr.write(f"$var wire 16 {vid} {_vname(s['sink'])} $end\n")
             sig.append(("d:" + s["sink"], vid, "code", 16))
+        hdr.write("$upscope $end\n$scope module values $end\n")
+        for s in self.sinks:
+            if valued(s):
+                vid = next(ids)
+                hdr.write(f"$var wire 32 {vid} {_vname(s['sink'])} $end\n")
+                sig.append(("v:" + s["sink"], vid, "sent", 32))
         hdr.write("$upscope $end\n$scope module states $end\n")
         for i in machines:
             vid = next(ids)

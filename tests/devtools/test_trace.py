@@ -42,6 +42,14 @@ def test_who_won_each_tick(net_log):
     assert column(net_log, "d:outs[1]") == ["Src[0].z"] * 10     # resolve max: the first wire
 
 
+def test_the_values_delivered(net_log):
+    # b's reading, then the suppressor's -1 at tick 3, nothing while its window is open
+    assert column(net_log, "v:Sink.v") == [100, 101, 102, -1, "", "", "", 107, 108, 109]
+    assert column(net_log, "v:Sink.t") == [0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+    assert column(net_log, "v:outs[1]") == [2] * 10                # resolve max over Src[i].z
+    assert column(net_log, "v:Src[1].y") == [1, 2, 3, "", "", "", 7, 8, 9, 10]   # a + index, inhibited 3..5
+
+
 def test_csv_and_vcd(net_log, tmp_path):
     csv_path, vcd_path = net_log.write(str(tmp_path))
     rows = T.read_csv(csv_path)
@@ -49,10 +57,14 @@ def test_csv_and_vcd(net_log, tmp_path):
     assert list(rows[0])[:4] == ["tick", "s:a", "s:b", "s:trig"]
     vcd = open(vcd_path).read()
     head, body = vcd.split("$enddefinitions $end\n")
-    ids = dict(re.findall(r"\$var \w+ \d+ (\S+) (\S+) \$end", head)[k][::-1]
-               for k in range(head.count("$var")))
+    ids = {}     # a sink's name is in `delivered` (who) and in `values` (what): the first
+    for vid, name in re.findall(r"\$var \w+ \d+ (\S+) (\S+) \$end", head):
+        ids.setdefault(name, vid)
+    values = head.split("$scope module values $end\n")[1].split("$upscope")[0]
+    vals = dict(x[::-1] for x in re.findall(r"\$var wire 32 (\S+) (\S+) \$end", values))
     assert {"a", "b", "trig", "out1", "outs_0", "Sink__v", "Src_1__y"} <= set(ids)
     assert "$timescale 1 us $end" in head and "Sink.v: 1=b," in head
+    assert rows[3]["v:Sink.v"] == "-1" and rows[4]["v:Sink.v"] == ""
     times = [int(x) for x in re.findall(r"^#(\d+)$", body, re.M)]
     assert times == sorted(times) and times[0] == 0 and times[-1] == 90000
     # Sink.v is 200 + node 0 at tick 3 (30 ms), nothing at 40 ms
@@ -60,6 +72,10 @@ def test_csv_and_vcd(net_log, tmp_path):
     at = dict(zip(parts[::2], parts[1::2]))
     assert f"b{200:b} {ids['Sink__v']}\n" in at["30000"]
     assert f"b0 {ids['Sink__v']}\n" in at["40000"]
+    # its value: b's 102 at 20 ms, the suppressor's -1 (32 bits) at 30 ms, none (x) at 40 ms
+    assert f"b{102:b} {vals['Sink__v']}\n" in at["20000"]
+    assert f"b{(1 << 32) - 1:b} {vals['Sink__v']}\n" in at["30000"]
+    assert f"bx {vals['Sink__v']}\n" in at["40000"]
 
 
 def test_replay_equals_the_run_bit_for_bit(tmp_path):
