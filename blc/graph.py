@@ -463,7 +463,9 @@ def neighbourhood(p: ir.Program, name: str, depth: int) -> dict:
 def overview_dot(p: ir.Program, legend: bool = False) -> str:
     """The whole program at a glance: each module one box listing its behaviors, the
     behaviors of no module, sensors and actuators; the wires between two of them drawn as
-    one arrow with their count (suppression and inhibition in their colours)."""
+    one arrow with their count (suppression and inhibition in their colours). The count is of
+    the network's wires, one an instance: `wire Step[i].up -> Land[i].up` over six legs is 6,
+    as the folded picture's ×6 on the same wire."""
     g = Graph(p)
     sinks = [p.in_sinks[k] for k in sorted(p.in_sinks, key=lambda k: (k[0], k[1] or 0, k[2]))]
     for s in sinks + p.act_sinks + p.mod_sinks:
@@ -471,9 +473,12 @@ def overview_dot(p: ir.Program, legend: bool = False) -> str:
     g.out_chains()
     mod_of = {b.name: b.module for b in p.behaviors}
     node_of = {}     # S/I node id -> its kind, for the colour of the arrows through it
+    on_output = set()    # the ids of nodes on an output: the wires leave from the last one
 
     for info in g.snodes.values():
         node_of[info["id"]] = info["node"].kind
+        if info["sink"].kind == "out":
+            on_output.add(info["id"])
 
     def group(end: str):
         k = g.end_key(end)
@@ -488,7 +493,7 @@ def overview_dot(p: ir.Program, legend: bool = False) -> str:
         head_id = e["head"].split(":")[0].strip('"')
         if head_id in node_of and e["attrs"].get("color"):
             kind = node_of[head_id]           # a control wire into an S/I node
-        elif e["tail"].split(":")[0].strip('"') in node_of:
+        elif e["tail"].split(":")[0].strip('"') in node_of.keys() - on_output:
             continue                          # the stream out of a node: drawn by its input
         else:
             kind = "wire"

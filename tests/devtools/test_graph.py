@@ -131,6 +131,50 @@ def test_overview_folds_modules_into_boxes():
     assert len(edges) < len(_edges(graph.to_dot(p))) / 2
 
 
+def _wires_between_boxes(p):
+    """The overview's arrows counted from the network itself: every wire and every S/I node's
+    control wire, one an instance, by (tail box, head box, kind, delayed)."""
+    mod = {b.name: b.module for b in p.behaviors}
+
+    def box(kind, name):
+        if kind in ("out", "in") and mod.get(name):
+            return "g_" + mod[name]
+        return {"out": "b_", "in": "b_", "sensor": "s_", "actuator": "a_",
+                "module": "g_"}[kind] + name
+    want = {}
+    for s in list(p.in_sinks.values()) + list(p.out_sinks.values()) + p.act_sinks + p.mod_sinks:
+        head = box(s.kind, s.name)
+        ends = [(x.src, "wire", x.delayed) for x in s.inbound]
+        ends += [(n.control, n.kind, n.delayed) for n in s.nodes]
+        for src, kind, delayed in ends:
+            tail = box(src.kind, src.name)
+            if tail != head:
+                key = (tail, head, kind, delayed)
+                want[key] = want.get(key, 0) + 1
+    return want
+
+
+@pytest.mark.parametrize("path", [PROGRAMS / "net.bl", ROOT / "controllers" / "walk.bl"])
+def test_overview_counts_every_wire_once_an_instance(path):
+    import re
+    p = _prog(path)
+    got = {}
+    for e in _edges(graph.overview_dot(p)):
+        a, b = re.match(r'"([^"]+)" -> "([^"]+)"', e).groups()
+        label = re.search(r'label="([^"]*)"', e)
+        label = label.group(1) if label else ""
+        kind = {"S": "suppress", "I": "inhibit"}.get(label.split(" ")[0], "wire")
+        n = re.search(r"×(\d+)", label)
+        key = (a, b, kind, "dashed" in e)
+        assert key not in got, e
+        got[key] = int(n.group(1)) if n else 1
+    # a wire out of an output with its own S/I nodes is counted too (net.bl's Src[1].y, walk.bl's
+    # Step outputs under inhibition): Src -> Sink carries Src[0..2].y, three wires
+    assert got == _wires_between_boxes(p)
+    if path.name == "net.bl":
+        assert got[("b_Src", "b_Sink", "wire", False)] == 3
+
+
 def test_a_rendered_picture_has_a_legend(tmp_path):
     out = tmp_path / "f.dot"
     assert main(["graph", str(EXAMPLES / "follower.bl"), "-o", str(out)]) == 0
