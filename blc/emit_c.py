@@ -145,7 +145,9 @@ class Emitter:
             r = repr(float(v))
             if "e" not in r and "." not in r:
                 r += ".0"
-            return f"{r}f" if t.bits == 32 else r
+            r = f"{r}f" if t.bits == 32 else r
+            # in parentheses when negative: `-` before it must not make `--2.0`
+            return f"({r})" if r.startswith("-") else r
         if isinstance(t, EnumT):
             return f"({self.ctype(t)}){v}"
         return self.int_lit(t.storage if isinstance(t, FixedT) else t, v)

@@ -326,15 +326,15 @@ class Interpreter:
             return True, msgs[0]
         if mode == "last":
             return True, msgs[-1]
-        if mode == "max":
+        if mode == "max":     # max(max(m1, m2), m3)...: the builtin, in wire order
             r = msgs[0]
             for m in msgs[1:]:
-                r = m if m > r else r
+                r = r if r > m else m
             return True, r
         if mode == "min":
             r = msgs[0]
             for m in msgs[1:]:
-                r = m if m < r else r
+                r = r if r < m else m
             return True, r
         if mode == "sum":
             r = msgs[0]

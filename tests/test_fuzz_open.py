@@ -1,6 +1,7 @@
 """Programs make fuzz found whose C was not warning-free (tests/fuzz/open/: gcc -Wtype-limits
 against an enum-literal cast and selects on a constant condition, clang -Wxor-used-as-pow on a
-literal `2 ^ 1`): they compile clean on gcc and clang with -Werror."""
+literal `2 ^ 1`; `--2.0` for the negation of a negative float literal): they compile clean on gcc
+and clang with -Werror."""
 import glob
 import os
 import shutil
