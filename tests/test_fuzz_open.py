@@ -1,7 +1,8 @@
 """Programs make fuzz found whose C was not warning-free (tests/fuzz/open/: gcc -Wtype-limits
 against an enum-literal cast and selects on a constant condition, clang -Wxor-used-as-pow on a
-literal `2 ^ 1`; `--2.0` for the negation of a negative float literal): they compile clean on gcc
-and clang with -Werror."""
+literal `2 ^ 1`; `--2.0` for the negation of a negative float literal; avr-gcc 5's
+-Wstrict-overflow against the runtime's sat_sub(x, x) on an i16, int being 16 bits there): they
+compile clean on gcc and clang, and on avr-gcc -Os for the ATmega2560, with -Werror."""
 import glob
 import os
 import shutil
@@ -24,9 +25,10 @@ def test_open_finding_compiles_clean(path, tmp_path):
     c, h = emit(prog, "fz.h", "fz.bl")
     (tmp_path / "fz.c").write_text(c)
     (tmp_path / "fz.h").write_text(h)
-    for cc in ("gcc", "clang"):
+    for cc, flags in (("gcc", []), ("clang", []), ("avr-gcc", ["-mmcu=atmega2560", "-Os"])):
         if shutil.which(cc):
-            p = subprocess.run([cc, *STRICT, "-I" + os.path.join(ROOT, "runtime_c", "include"),
+            p = subprocess.run([cc, *STRICT, *flags,
+                                "-I" + os.path.join(ROOT, "runtime_c", "include"),
                                 "-c", "fz.c", "-o", f"fz-{cc}.o"], cwd=tmp_path,
                                capture_output=True, text=True)
-            assert p.returncode == 0, p.stderr
+            assert p.returncode == 0, (cc, p.stderr)

@@ -53,15 +53,18 @@
         return BL_SAR(T, a, c);                                                             \
     }                                                                                       \
     BL_INLINE T bl_abs_##N(T a) { return a < 0 ? bl_neg_##N(a) : a; }                       \
+    /* the wrapped result, and the limit where it wrapped: a and b of one sign (of two, for  \
+     * sat_sub) and a result of the other. No signed arithmetic for the compiler to reason   \
+     * about (avr-gcc 5 warned, -Wstrict-overflow, where its 16-bit int sums TMAX + b). */     \
     BL_INLINE T bl_sat_add_##N(T a, T b) {                                                  \
-        if (b > 0 && a > (T)(TMAX - b)) return (T)TMAX;                                     \
-        if (b < 0 && a < (T)(-TMAX - 1 - b)) return (T)(-TMAX - 1);                         \
-        return (T)(a + b);                                                                  \
+        T r = bl_add_##N(a, b);                                                             \
+        if ((a < 0) == (b < 0) && (r < 0) != (a < 0)) return a < 0 ? (T)(-TMAX - 1) : (T)TMAX; \
+        return r;                                                                           \
     }                                                                                       \
     BL_INLINE T bl_sat_sub_##N(T a, T b) {                                                  \
-        if (b < 0 && a > (T)(TMAX + b)) return (T)TMAX;                                     \
-        if (b > 0 && a < (T)(-TMAX - 1 + b)) return (T)(-TMAX - 1);                         \
-        return (T)(a - b);                                                                  \
+        T r = bl_sub_##N(a, b);                                                             \
+        if ((a < 0) != (b < 0) && (r < 0) != (a < 0)) return a < 0 ? (T)(-TMAX - 1) : (T)TMAX; \
+        return r;                                                                           \
     }                                                                                       \
     BL_INLINE T bl_f2i_##N(double x) {                                                      \
         if (x != x) return 0;                                                               \
