@@ -118,3 +118,58 @@ def test_float_edges_agree_bit_for_bit(tmp_path):
             for a in want:
                 assert same(want[a], got[a]), (v, name, a, want[a], got[a])
     assert not same(0.0, -0.0) and same(math.nan, -math.nan)
+
+
+def _has_fma() -> bool:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return " fma " in f.read()
+    except OSError:
+        return False
+
+
+FUSED = """program fu at 100 hz;
+sensor a: f32;
+sensor b: f32;
+sensor c: f32;
+actuator r: f32;
+actuator q: f64;
+behavior B {
+    in a: f32;
+    in b: f32;
+    in c: f32;
+    out r: f32;
+    out q: f64;
+    always {
+        send r(a * b + c);
+        send q((a as f64) * (b as f64) - (c as f64) * (c as f64));
+    }
+}
+wire a -> B.a;
+wire b -> B.b;
+wire c -> B.c;
+wire B.r -> r;
+wire B.q -> q;
+"""
+
+
+@pytest.mark.skipif(not _has_fma(), reason="this CPU has no fused multiply-add")
+def test_no_fused_multiply_add_where_the_target_has_one(tmp_path):
+    # docs/language.md 5.5: each float operation rounds once. clang contracts a*b+c into one
+    # fma where the target has it (-mfma) unless the C says FP_CONTRACT OFF (blc's C does, for
+    # clang: about one a*b+c in four differed before, in the last bit); gcc's -std=c99 does not
+    from blc.interp import Interpreter, f32
+    from tests.fuzz.diff import available, same
+    path = tmp_path / "fu.bl"
+    path.write_text(FUSED)
+    builds = available([("clang", ["-O2", "-mfma"]), ("gcc", ["-O2", "-mfma"])])
+    if not builds:
+        pytest.skip("neither clang nor gcc")
+    prog, ctrls = build(str(path), str(tmp_path), builds)
+    it, rnd = Interpreter(prog), random.Random(0)
+    for _ in range(400):
+        s = {n: f32(rnd.uniform(-10, 10)) for n in "abc"}
+        want = it.tick(s)
+        for name, c in ctrls:
+            got = c.tick(**s)
+            assert all(same(want[a], got[a]) for a in want), (name, s, want, got)
