@@ -27,7 +27,20 @@ def test_random_program_agrees_with_the_interpreter(seed, tmp_path):
     assert run_diff(prog, ctrls, 150, random.Random(seed)) == 150
 
 
-# programs the firmware carries (31 Hz .. 5 kHz, no floats): ATmega2560, 16-bit int, avr-gcc -Os
+# programs with float values (f32 and f64, or f32 alone): NaN, infinities and signed zeros
+# among their sensors, compared bit for bit but for a NaN's sign and payload (section 5.5)
+@pytest.mark.parametrize("seed,floats", [(7000, True), (7001, "f32"), (7003, True)])
+def test_random_float_program_agrees_with_the_interpreter(seed, floats, tmp_path):
+    text = program(seed, floats=floats)
+    assert "f32" in text
+    path = tmp_path / "fz.bl"
+    path.write_text(text)
+    prog, ctrls = build(str(path), str(tmp_path))
+    assert len(ctrls) >= 2
+    assert run_diff(prog, ctrls, 150, random.Random(seed)) == 150
+
+
+# programs the firmware carries (31 Hz .. 5 kHz, no f64): ATmega2560, 16-bit int, avr-gcc -Os
 AVR_SEEDS = [7000, 7003]
 
 
@@ -40,6 +53,18 @@ def test_random_program_on_the_avr_agrees_with_the_interpreter(seed, tmp_path):
     assert prog is not None, rep.render()
     assert 31 <= prog.hz <= 5000 and "f32" not in program(seed) and "f64" not in program(seed)
     assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(seed)) == 120
+
+
+@pytest.mark.skipif(avr_missing() is not None, reason=str(avr_missing()))
+def test_random_f32_program_on_the_avr_agrees_with_the_interpreter(tmp_path):
+    # avr-gcc's float is binary32 as the interpreter's f32 (section 5.5): bit for bit there too
+    text = program(7041, floats="f32")  # an f32 sensor and an f32 actuator, 1000 Hz
+    assert "f32" in text and "f64" not in text
+    path = tmp_path / "fz.bl"
+    path.write_text(text)
+    prog, rep = compile_ir(str(path))
+    assert prog is not None and 31 <= prog.hz <= 5000, rep.render()
+    assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(7041)) == 120
 
 
 def test_the_generator_makes_valid_and_varied_programs():

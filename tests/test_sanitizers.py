@@ -1,6 +1,7 @@
 """Generated C under clang's AddressSanitizer and UndefinedBehaviorSanitizer, and valgrind's
 memcheck: random sensor bytes every few ticks (so out-of-range bools and enums, extreme integers,
 NaN and infinities for floats), random parameter bytes now and then, and not one report."""
+import glob
 import os
 import shutil
 import subprocess
@@ -9,54 +10,17 @@ import pytest
 
 from blc.driver import compile_ir
 from blc.emit_c import emit
+from tests.fuzz.diff import SAN_DRIVER
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INC = os.path.join(ROOT, "runtime_c", "include")
-PROGRAMS = ["controllers/walk.bl", "controllers/tripod.bl", "tests/run/programs/modules.bl",
-            "tests/run/programs/fixed.bl", "tests/run/programs/floats.bl",
-            "tests/run/programs/ints.bl", "tests/run/programs/suppress.bl"]
-
-DRIVER = r"""
-#include "{P}.h"
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-static unsigned long long rng = 88172645463325252ull;
-static unsigned char next(void)
-{{
-    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
-    return (unsigned char)(rng >> 24);
-}}
-
-int main(int argc, char **argv)
-{{
-    static {P}_state st;
-    static {P}_sensors in;
-    static {P}_actuators out;
-    long n = argc > 1 ? atol(argv[1]) : 20000, k;
-    unsigned long sum = 0;
-    size_t j;
-    {P}_init(&st);
-    for (k = 0; k < n; k++) {{
-        if (k % 7 == 0) {{
-            unsigned char *p = (unsigned char *)&in;
-            for (j = 0; j < sizeof in; j++) p[j] = next();
-        }}
-        if (k % 500 == 499) {{
-            unsigned char *p = (unsigned char *){P}_params_of(&st);
-            p[next() % sizeof(*{P}_params_of(&st))] = next();
-        }}
-        {P}_tick(&st, &in, &out);
-        {{
-            unsigned char *o = (unsigned char *)&out;
-            for (j = 0; j < sizeof out; j++) sum = sum * 31u + o[j];
-        }}
-    }}
-    printf("%lu\n", sum);
-    return 0;
-}}
-"""
+# walk.bl, tripod.bl and every run-test program (tests/run/programs/)
+PROGRAMS = ["controllers/walk.bl", "controllers/tripod.bl"] + sorted(
+    os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(ROOT, "tests", "run", "programs",
+                                                            "*.bl")))
+# the random stream's seed: 0 in the suite (the same bytes every run); make fuzz sets a fresh one
+SEED = os.environ.get("BLC_SAN_SEED", "0")
+TICKS = os.environ.get("BLC_SAN_TICKS", "20000")
 
 
 def _sources(path, d):
@@ -65,7 +29,7 @@ def _sources(path, d):
     c, h = emit(prog, f"{prog.name}.h", path)
     (d / f"{prog.name}.c").write_text(c)
     (d / f"{prog.name}.h").write_text(h)
-    (d / "main.c").write_text(DRIVER.format(P=prog.name))
+    (d / "main.c").write_text(SAN_DRIVER.format(P=prog.name))
     return [str(d / f"{prog.name}.c"), str(d / "main.c")]
 
 
@@ -95,7 +59,7 @@ def test_asan_ubsan_random_sensors_and_params(path, tmp_path):
     assert p.returncode == 0, p.stderr
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0",
                UBSAN_OPTIONS="print_stacktrace=1")
-    r = subprocess.run([exe, "20000"], capture_output=True, text=True, env=env, timeout=300)
+    r = subprocess.run([exe, TICKS, SEED], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0 and "runtime error" not in r.stderr \
         and "Sanitizer" not in r.stderr, r.stderr[-3000:]
 

@@ -1,14 +1,18 @@
 """`make fuzz`: random programs (tests/fuzz/gen.py), each compiled by blc, built warning-free by
 gcc -O0, gcc -O2, clang and tcc, and ticked beside the reference interpreter on random sensors
 and parameter changes; every actuator of every tick must agree. Every --avr-every'th program
-that the firmware can carry (no floats; 31 Hz .. 5 kHz) also runs as the on-board AVR firmware
+that the firmware can carry (no f64; 31 Hz .. 5 kHz) also runs as the on-board AVR firmware
 (avr-gcc -Os -flto, ATmega2560) in simavr, one SENSORS frame a tick, with random parameters
 compiled in; every --san-every'th runs under clang's AddressSanitizer and
 UndefinedBehaviorSanitizer on random sensor and parameter bytes. Runs for --time seconds and
 prints what it covered; a failing program is saved in --out with what went wrong.
 
     python tools/fuzz.py --time 1800 [--seed 0] [--ticks 300] [--avr-every 5] [--san-every 8]
-                         [--floats] [--out out/fuzz]
+                         [--floats F] [--out out/fuzz]
+
+A share F of the programs (--floats, default 0.25; 1 for all) have float values too: half of
+them f32 and f64, half f32 alone (which the AVR sample then takes: avr-gcc's double is binary32,
+docs/language.md section 5.5).
 """
 from __future__ import annotations
 
@@ -36,11 +40,18 @@ from tools.build_target import BuildError as FirmwareError  # noqa: E402
 
 def avr_fits(prog, text: str) -> bool:
     """The on-board firmware carries the program: its Timer1 ticks at 31 Hz .. 5 kHz, and the
-    program has no float (avr-gcc's double is binary32: docs/language.md, section 5.5)."""
-    return 31 <= prog.hz <= 5000 and re.search(r"\bf(32|64)\b", text) is None
+    program has no f64 (avr-gcc's double is binary32: docs/language.md, section 5.5)."""
+    return 31 <= prog.hz <= 5000 and re.search(r"\bf64\b", text) is None
 
 
-def one(seed: int, ticks: int, work: str, floats: bool, avr: bool = False, san: bool = False):
+def float_mode(seed: int, share: float):
+    """The generator's floats for a seed: False, True (f32 and f64) or "f32"."""
+    if random.Random(seed * 7919 + 1).random() >= share:
+        return False
+    return "f32" if seed % 2 else True
+
+
+def one(seed: int, ticks: int, work: str, floats, avr: bool = False, san: bool = False):
     """(outcome, ticks run, detail, extra) for the program of one seed; extra counts the AVR's
     and the sanitizers' part."""
     text = program(seed, floats=floats)
@@ -88,7 +99,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=None, help="first seed (default: from the clock)")
     ap.add_argument("--count", type=int, default=None, help="stop after this many programs")
     ap.add_argument("--ticks", type=int, default=300, help="ticks per program")
-    ap.add_argument("--floats", action="store_true", help="programs with f32/f64 values too")
+    ap.add_argument("--floats", type=float, default=0.25, metavar="F",
+                    help="the share of programs with float values too (default 0.25)")
     ap.add_argument("--avr-every", type=int, default=5, metavar="N",
                     help="every Nth program the firmware carries runs on the AVR too (0: none)")
     ap.add_argument("--san-every", type=int, default=8, metavar="N",
@@ -105,17 +117,18 @@ def main(argv=None) -> int:
     avr_ok = args.avr_every > 0 and avr_missing() is None
     san_ok = args.san_every > 0 and sanitizers_missing() is None
     avr_programs = avr_ticks = san_programs = san_ticks = 0
-    eligible = 0
+    eligible = nfloat = 0
     with tempfile.TemporaryDirectory(prefix="blc-fuzz-") as work:
         while time.time() - start < args.time and (args.count is None
                                                    or sum(counts.values()) < args.count):
             k = sum(counts.values())
             outcome, n, detail, extra = one(
-                seed, args.ticks, work, args.floats,
+                seed, args.ticks, work, float_mode(seed, args.floats),
                 avr=avr_ok and eligible % max(1, args.avr_every) == 0,
                 san=san_ok and k % max(1, args.san_every) == 0)
             counts[outcome] += 1
             ticks += n
+            nfloat += 1 if float_mode(seed, args.floats) else 0
             if "avr_ticks" in extra or outcome.startswith("avr"):
                 avr_programs += 1
                 avr_ticks += extra.get("avr_ticks", 0)
@@ -128,7 +141,7 @@ def main(argv=None) -> int:
                 os.makedirs(args.out, exist_ok=True)
                 base = os.path.join(args.out, f"{outcome.replace(' ', '_')}-{seed}")
                 with open(base + ".bl", "w") as f:
-                    f.write(program(seed, floats=args.floats))
+                    f.write(program(seed, floats=float_mode(seed, args.floats)))
                 with open(base + ".txt", "w") as f:
                     f.write(detail)
                 if outcome != "rejected":
@@ -140,7 +153,7 @@ def main(argv=None) -> int:
     compilers = [f"{cc} {' '.join(fl)}".strip() for cc, fl in available()]
     mismatches = sum(v for k, v in counts.items() if "mismatch" in k)
     summary = {"seconds": round(took), "first_seed": first, "programs": sum(counts.values()),
-               "outcomes": dict(counts), "ticks_compared": ticks,
+               "float_programs": nfloat, "outcomes": dict(counts), "ticks_compared": ticks,
                "builds_per_program": compilers,
                "avr": {"programs": avr_programs, "ticks_compared": avr_ticks,
                        "build": "avr-gcc -Os -flto, atmega2560, simavr" if avr_ok else
@@ -152,7 +165,7 @@ def main(argv=None) -> int:
                "findings": [{"seed": s, "kind": k, "detail": d} for s, k, d in found]}
     print(json.dumps(summary, indent=1))
     print(f"make fuzz: {summary['programs']} programs in {round(took)} s (seeds {first}.."
-          f"{seed - 1}{', floats' if args.floats else ''}), {counts['agree']} agree; "
+          f"{seed - 1}; {nfloat} with floats), {counts['agree']} agree; "
           f"{ticks} ticks compared with the interpreter on each of {len(compilers)} builds "
           f"({', '.join(compilers)}); AVR sample {avr_programs} programs, {avr_ticks} ticks; "
           f"ASan+UBSan {san_programs} programs, {san_ticks} ticks; {mismatches} mismatches, "

@@ -284,7 +284,7 @@ int main(int argc, char **argv)
             unsigned char *p = (unsigned char *)&in;
             for (j = 0; j < sizeof in; j++) p[j] = next();
         }}
-        if (k % 500 == 499 && sizeof(*{P}_params_of(&st)) > 1) {{
+        if (k % 500 == 499) {{
             unsigned char *p = (unsigned char *){P}_params_of(&st);
             p[next() % sizeof(*{P}_params_of(&st))] = next();
         }}

@@ -28,10 +28,13 @@ def is_fixed(t):
 
 
 class Gen:
-    def __init__(self, seed: int, floats: bool = False):
+    def __init__(self, seed: int, floats=False):
+        """floats: False, True (f32 and f64 values too) or "f32" (f32 only: what the AVR build
+        carries bit for bit, avr-gcc's double being binary32)."""
         self.r = random.Random(seed)
         self.floats = floats
-        self.scalars = SCALARS + (["f32", "f64"] if floats else [])
+        self.ftypes = ["f32"] if floats == "f32" else ["f32", "f64"] if floats else []
+        self.scalars = SCALARS + self.ftypes
         self.lines: list[str] = []
         self.consts: dict = {}     # name -> type
         self.params: dict = {}
@@ -46,7 +49,7 @@ class Gen:
         return self.r.random() < p
 
     def ty(self, numeric=False):
-        pool = NUMERIC + (["f32"] if self.floats else []) if numeric else self.scalars
+        pool = NUMERIC + self.ftypes if numeric else self.scalars
         return self.r.choice(pool)
 
     # ---- literals --------------------------------------------------------------------
@@ -74,7 +77,10 @@ class Gen:
         if t == "E":
             return "E." + r.choice(["A", "B", "C"])
         if t in ("f32", "f64"):
-            return r.choice(["0.5", "1.25", "(-2.0)", "100.0", "0.1", "3.0"])
+            # zeros (division by them gives infinities and NaN), a subnormal f32, values whose
+            # products overflow f32, and the plain ones
+            return r.choice(["0.5", "1.25", "(-2.0)", "100.0", "0.1", "3.0", "0.0", "(-0.0)",
+                             "1.0e-40", "3.0e38", "(-1.5e30)", "16777217.0", "0.3"])
         raise ValueError(t)
 
     # ---- expressions -----------------------------------------------------------------
@@ -89,7 +95,7 @@ class Gen:
         if t == "bool":
             k = r.randrange(6)
             if k == 0:
-                u = r.choice(NUMERIC + ["E"])
+                u = r.choice(NUMERIC + ["E"] + self.ftypes)
                 op = r.choice(["==", "!=", "<", "<=", ">", ">="]) if u != "E" else \
                     r.choice(["==", "!="])
                 return f"({self.anchored(u, sc, depth)} {op} {self.expr(u, sc, depth + 1)})"
@@ -116,7 +122,7 @@ class Gen:
                 cnt = f"({self.atom('u8', sc, depth)} & 63)"
             return f"({self.anchored(t, sc, depth)} {r.choice(['<<', '>>'])} {cnt})"
         if k == 4:
-            src = r.choice(NUMERIC + ["bool", "E"] + (["f32", "f64"] if self.floats else []))
+            src = r.choice(NUMERIC + ["bool", "E"] + self.ftypes)
             if src == t:
                 return self.atom(t, sc, depth)
             return f"({self.anchored(src, sc, depth)} as {t})"
@@ -279,19 +285,20 @@ class Gen:
         L.append("enum E { A, B, C }")
         L.append("struct S { x: i16, y: u8 }")
         for _ in range(r.randint(0, 2)):
-            t = r.choice(list(INTS) + list(FIXED) + ["bool"])
+            t = r.choice(list(INTS) + list(FIXED) + ["bool"] + self.ftypes)
             n = self.name("K")
             L.append(f"const {n}: {t} = {self.lit(t)};")
             self.consts[n] = t
         for _ in range(r.randint(0, 3)):
-            t = r.choice(list(INTS) + list(FIXED) + ["bool"])
+            t = r.choice(list(INTS) + list(FIXED) + ["bool"] + self.ftypes)
             n = self.name("p")
             L.append(f"param {n}: {t} = {self.lit(t)};")
             self.params[n] = t
         base = {**self.consts, **self.params}
         for _ in range(r.randint(0, 2)):
-            ps = [(self.name("a"), r.choice(NUMERIC + ["bool"])) for _ in range(r.randint(1, 2))]
-            ret = r.choice(NUMERIC + ["bool"])
+            ps = [(self.name("a"), r.choice(NUMERIC + ["bool"] + self.ftypes))
+                  for _ in range(r.randint(1, 2))]
+            ret = r.choice(NUMERIC + ["bool"] + self.ftypes)
             sc = {**base, **dict(ps), "#fn": "yes"}
             body = self.block(sc, dict(ps), {})
             n = self.name("f")
@@ -536,5 +543,5 @@ class Gen:
         return " ".join(parts)
 
 
-def program(seed: int, floats: bool = False) -> str:
+def program(seed: int, floats=False) -> str:
     return Gen(seed, floats).program()
