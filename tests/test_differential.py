@@ -5,6 +5,7 @@ AVR firmware in simavr. The seeds are fixed, so this is the same check every run
 FUZZ_TIME=s` runs fresh ones for longer."""
 import os
 import random
+import re
 
 import pytest
 
@@ -75,6 +76,12 @@ def test_the_generator_makes_valid_and_varied_programs():
                       "reset", "every", "on expire", "activate", ".active", "q8_8", "fn ",
                       "[3]", "safe"):
         assert construct in joined, construct
+    # priorities, and suppression and inhibition on an input, an output and an actuator
+    inst = r"B\d+(\[\d\])?"
+    for pattern in (r" @ [1-9]", rf"^suppress {inst}\.i\d+ ", rf"^inhibit {inst}\.i\d+ ",
+                    rf"^(suppress|inhibit) {inst}\.o\d+ ", r"^(suppress|inhibit) act\d+ ",
+                    r"^wire \S+ -> act\d+\[\d\] "):
+        assert re.search(pattern, joined, re.M), pattern
 
 
 FLOAT_EDGES = """program fe at 100 hz;

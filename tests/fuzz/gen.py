@@ -384,28 +384,43 @@ class Gen:
                             prios = list(range(b["count"]))
                         else:
                             res = f" resolve {mode}"
-                    acts.append((a, t))
+                    # an array actuator wired element by element now and then (output
+                    # element k to actuator element k), which nodes on its elements need
+                    elems = [f"[{j}]" for j in range(3)] if t.startswith("[") and \
+                        r.random() < 0.4 else [""]
+                    acts.append((a, t, elems != [""]))
                     L.append(f"actuator {a}: {t}{init}{safe}{res};")
                     for k in range(b["count"]):
                         inst = b["name"] + (f"[{k}]" if b["count"] > 1 else "")
-                        wires.append(f"wire {inst}.{o} -> {a} @ {prios[k]}"
-                                     f"{' delayed' if r.random() < 0.1 else ''};")
+                        for el in elems:
+                            wires.append(f"wire {inst}.{o}{el} -> {a}{el} @ {prios[k]}"
+                                         f"{' delayed' if r.random() < 0.1 else ''};")
         # suppression and inhibition nodes
         for _ in range(r.randint(0, 3)):
             kind = r.choice(["suppress", "inhibit"])
             b = r.choice(behs)
             k = r.randrange(b["count"])
             inst = b["name"] + (f"[{k}]" if b["count"] > 1 else "")
-            on_out = r.random() < 0.3
-            port, t = r.choice(list((b["outs"] if on_out else b["ins"]).items()))
-            srcs = sources(t if kind == "suppress" else r.choice(self.scalars), b["order"])
+            where = r.random()
+            if where < 0.25 and acts:
+                # on an actuator, or one element of an array actuator; its controller may be
+                # any source (actuators are evaluated after every behavior, section 14)
+                a, t, by_elem = r.choice(acts)
+                target, order = a, 99
+                if by_elem:
+                    target, t = f"{a}[{r.randrange(3)}]", t[1:t.index(";")]
+            else:
+                on_out = where < 0.45
+                port, t = r.choice(list((b["outs"] if on_out else b["ins"]).items()))
+                target, order = f"{inst}.{port}", b["order"]
+            srcs = sources(t if kind == "suppress" else r.choice(self.scalars), order)
             srcs = [s for s in srcs if not s[0].startswith(inst + ".")]
             if not srcs:
                 continue
             src, late = r.choice(srcs)
             d = r.choice(["1", "2", "3", "5", "0", "20 ms"]) 
             d = d if d.endswith("ms") else d + " ticks"
-            wires.append(f"{kind} {inst}.{port} {'with' if kind == 'suppress' else 'by'} {src} "
+            wires.append(f"{kind} {target} {'with' if kind == 'suppress' else 'by'} {src} "
                          f"for {d}{' delayed' if late or r.random() < 0.2 else ''};")
         # module activation by wire
         for m, _f in modules:
