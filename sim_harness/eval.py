@@ -40,9 +40,11 @@ FAULTS = (
     ("dead_force_LF", dict(dead_force=(0,))),                # reads 0: never loaded
     ("frozen_alpha_LM", dict(frozen_servo=((1, "alpha"),))),
     ("frozen_beta_LM", dict(frozen_servo=((1, "beta"),))),
+    ("frozen_LM", dict(frozen_servo=((1, "both"),))),       # the whole leg: issue 12's "any one leg frozen"
     ("limp_LM", dict(limp_servo=((1, "both"),))),
     ("weak_servos_0_5", dict(weak_servo=0.5)),
     ("payload_0_5kg", dict(payload_kg=0.5)),
+    ("payload_1kg", dict(payload_kg=1.0)),                   # issue 12: an added kilogram neither speeds nor breaks it
     ("friction_0_5", dict(friction=0.5)),
     ("latency_100ms", dict(extra_latency_ms=100.0)),
 )
@@ -609,6 +611,10 @@ def summarise(res: list) -> list:
             lambda by, name=name: [r["distance_forward_cm"] for r in by["fault"] if r["x"] == name],
             f"Tripod on flat ground with the fault {what} (faults.py): forward distance in 20 s "
             f"(beside flat_speed x 20 s without it).")
+        row(f"fault_{name}_speed_ratio", "ratio", None,
+            lambda by, name=name: ratio("fault")({"flat": by["flat"], "fault": [r for r in by["fault"] if r["x"] == name]}),
+            f"The speed with {what} / the flat speed of the same seed (issue 12's goal: at least 0.5 for one "
+            f"force sensor stuck or dead or one leg frozen, with 0 falls; about 1 for a payload).")
         row(f"fault_{name}_falls", "fraction", 0,
             lambda by, name=name: [float(r["falls"] > 0) for r in by["fault"] if r["x"] == name],
             f"The runs with {what} that fell.")

@@ -3,10 +3,11 @@ the same seeds, falls, and runs that stood still, over tuning seeds (0..23 only:
 held-out seeds are never used to choose anything).
 
     python tools/walk_faults.py --seeds 20 --faults dead,stuck,frozen --legs 0,1,2,3,4,5
-    python tools/walk_faults.py --seeds 6 --case gait=1 --case gait=2 --case back   # gaits, backwards
+    python tools/walk_faults.py --trace 1 --faults frozen --legs 1      # one run's timeline, seed 1
 
 A fault is `dead` (force_beta reads 0), `stuck` (force_beta stuck at --stuck counts, a loaded
-reading), `stuck0`.. or `frozen` (both servos of the leg hold where they are).
+reading), `frozen` (both servos of the leg hold where they are), one per leg of --legs, or
+`payload` (--payload kg on the body, no leg).
 """
 from __future__ import annotations
 
@@ -51,6 +52,33 @@ def one(job):
                 path=mt["path_length_cm"])
 
 
+def bits(v):
+    return "".join("1" if x else "." for x in v)
+
+
+def trace(fault, seed, a, params):
+    """One run, printed every 0.2 s: where the body is, its heading, and what the controller sees and
+    does (the faulted leg's force reading as the controller got it, the lights per leg LF..RR)."""
+    c = _ctrl()
+    sc = Scenario("flat", {}, seed, a.noise, commands=tuple(int(x) for x in a.cmd.split(",")),
+                  faults=Faults.parse(fault), link=a.link)
+    ep = Episode(c, sc)
+    for k, v in params.items():
+        c.params()[k] = v
+    print(f"{fault}, seed {seed}, link {a.link}")
+    print("    t      x  head  force_beta (LF..RR)          stepping ground broken lost")
+    lights = ("stepping", "on_ground", "force_broken", "leg_lost")
+    for k in range(int(round(a.T * 100))):
+        r, _a, _b = ep.tick()
+        if k % 20 == 0:
+            t = ep.sensors.truth(ep.d)
+            yaw = float(np.degrees(metrics.yaw_of(np.array([t["quat"]]))[0]))
+            f = np.array(c.sensors["force_beta"][0])
+            fs = " ".join(f"{int(v):4d}" for v in f)
+            ls = " ".join(bits(np.array(c.actuator(n), dtype=bool)) for n in lights)
+            print(f"{k / 100:5.1f} {t['pos'][0] * 100:6.1f} {yaw:5.1f}  {fs}  {ls}")
+
+
 def fault_text(kind, leg, stuck):
     n = NAMES[leg]
     if kind == "dead":
@@ -59,6 +87,8 @@ def fault_text(kind, leg, stuck):
         return f"stuck-force={n}={stuck}"
     if kind == "frozen":
         return f"frozen-servo={n}:both"
+    if kind == "payload":
+        return f"payload={stuck}"
     raise SystemExit(f"unknown fault {kind}")
 
 
@@ -70,6 +100,7 @@ def main(argv=None):
     ap.add_argument("--faults", default="dead,stuck,frozen")
     ap.add_argument("--legs", default="0,1,2,3,4,5")
     ap.add_argument("--stuck", type=int, default=300)
+    ap.add_argument("--payload", type=float, default=1.0, help="kg, for the fault `payload`")
     ap.add_argument("--T", type=float, default=20.0)
     ap.add_argument("--noise", type=float, default=1.0)
     ap.add_argument("--link", default="paper")
@@ -78,6 +109,8 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-flat", action="store_true")
     ap.add_argument("--program", default=PROGRAM)
+    ap.add_argument("--trace", type=int, default=None, metavar="SEED",
+                    help="print one run's timeline (the first fault of --faults on the first of --legs)")
     a = ap.parse_args(argv)
     PROGRAM = a.program
     seeds = list(range(a.first_seed, a.first_seed + a.seeds))
@@ -87,9 +120,19 @@ def main(argv=None):
     for p in a.param:
         k, _e, v = p.partition("=")
         params[k] = int(v)
+    if a.trace is not None:
+        if a.trace > 23:
+            raise SystemExit("tuning seeds are 0..23")
+        kind = a.faults.split(",")[0]
+        f = "none" if kind in ("", "none") else fault_text(kind, int(a.legs.split(",")[0]),
+                                                           a.payload if kind == "payload" else a.stuck)
+        return trace(f, a.trace, a, params)
     cmd = tuple(int(x) for x in a.cmd.split(","))
     cases = [] if a.no_flat else [("flat", "none")]
     for kind in [k for k in a.faults.split(",") if k]:
+        if kind == "payload":
+            cases.append((f"payload-{a.payload:g}kg", fault_text(kind, 0, a.payload)))
+            continue
         for leg in [int(x) for x in a.legs.split(",") if x]:
             cases.append((f"{kind}-{NAMES[leg]}", fault_text(kind, leg, a.stuck)))
     jobs = [dict(case=name, faults=f, seed=s, noise=a.noise, link=a.link, cmd=cmd, T=a.T, params=params)

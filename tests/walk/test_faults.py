@@ -1,0 +1,47 @@
+"""controllers/walk/faults.bl (issue 12, faults survived) over the paper's serial link: what the fault
+behaviors notice, and that they notice nothing on a robot without faults."""
+import os
+
+import numpy as np
+import pytest
+
+from sim_harness.controller import ControllerError, find_blc, load_program
+from sim_harness.faults import Faults
+from sim_harness.loop import Episode, Scenario
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+try:
+    find_blc()
+    HAVE_BLC = True
+except ControllerError:
+    HAVE_BLC = False
+pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
+
+
+def linked(walk, seconds, seed=0, fault="", lights=("leg_lost", "force_broken")):
+    """An episode over the paper's link (Episode.tick), flat ground, noise 1: the lights each tick."""
+    c = walk.clone()
+    ep = Episode(c, Scenario("flat", seed=seed, noise=1.0, faults=Faults.parse(fault), link="paper"))
+    rec = {k: [] for k in lights}
+    for _ in range(int(round(seconds * 100))):
+        ep.tick()
+        for k in lights:
+            rec[k].append(np.array(c.actuator(k), dtype=bool))
+    return {k: np.array(v) for k, v in rec.items()}
+
+
+def test_no_working_leg_is_put_out_of_the_ring_over_the_serial_link(walk):
+    """LegCheck once put a leg out when its force sensor never read it hanging below -50 counts in two
+    swings in a row. In the air the servo drives only the leg's weight, about -40 counts through the
+    channel's offset and noise, and over the paper's link a working leg's swing often read no lower:
+    seed 1 lost RM after 2.6 s and LR after 3.8 s (and flat ground lost 30% of its speed, seeds 0-3).
+    A leg is out now only when it reads load in the middle of its swing, which a leg in the air cannot."""
+    r = linked(walk, 5.0, seed=1)
+    assert not r["leg_lost"].any(), f"legs put out: {np.flatnonzero(r['leg_lost'][-1])}"
+    assert not r["force_broken"].any()
