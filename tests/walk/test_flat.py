@@ -47,3 +47,14 @@ def test_no_sound_leg_leaves_the_gait_ring_on_flat_ground(walk):
     assert not rec["leg_lost"].any(), np.nonzero(rec["leg_lost"].any(axis=0))[0]
     steps = (rec["stepping"][1:] & ~rec["stepping"][:-1]).sum(axis=0)
     assert steps.min() >= 1, steps
+
+
+def test_the_slow_gait_s_rear_delay_is_three_step_times_not_the_time_since_the_last_step(walk):
+    # 4.1: the slow gait delays the rear legs three times the time to perform a step. Gait took that time
+    # at every return of the leg's ground state, and over the link a stance leg's force dips past
+    # down_grace: it became the time since the leg's last step, and the rear legs waited for ever
+    # (seed 0, 20 s: one or two steps a leg, 0.30 cm/s)
+    rec, x = lights(walk, 20.0, ("stepping",), commands=(100, 0, 2))
+    steps = (rec["stepping"][1:] & ~rec["stepping"][:-1]).sum(axis=0)
+    assert steps.min() >= 3, steps
+    assert (x[-1] - x[0]) * 100 / 20.0 > 0.8
