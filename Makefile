@@ -20,9 +20,13 @@ test: $(STAMP)
 sim: $(STAMP)
 	$(PY) -m sim_harness --program controllers/walk.bl --terrain flat --seed 0 --duration 20 --out out/sim
 
+# each benchmark says which stage runs (`bench 2/7: ...`, a line each) on stderr
 bench: $(STAMP)
+	@echo "make bench 1/3: blc's compile speed (bench/compile_speed.py)" >&2
 	$(PY) bench/compile_speed.py --gcc-timeout 120
+	@echo "make bench 2/3: the simulation loop (python -m sim_harness bench)" >&2
 	$(PY) -m sim_harness bench --program controllers/walk.bl
+	@echo "make bench 3/3: walk.bl's firmware in simavr (bench/firmware.py)" >&2
 	$(PY) bench/firmware.py --program controllers/walk.bl --mcu atmega2560
 
 # ENGINE=pool for the fork pool, ADDRESS=HOST:PORT for a Ray cluster (sim_harness/README.md),

@@ -180,8 +180,11 @@ def main(argv=None) -> int:
         f.write(program(100))
     blc_once(warm)
 
+    from sim_harness.engine import Steps
+    steps = Steps(len(sizes), "compile_speed")
     rows = []
     for n in sizes:
+        steps.start(f"a program of about {n} lines: blc (best of {args.repeat}), then gcc -O2")
         d = os.path.join(work, f"n{n}")
         os.makedirs(d, exist_ok=True)
         bl = os.path.join(d, "speed.bl")

@@ -31,8 +31,11 @@ def main(argv=None) -> int:
     import numpy as np
 
     from sim_harness import serial_proto as sp
+    from sim_harness.engine import Steps
+    steps = Steps(2, "firmware")
     stem = os.path.splitext(os.path.basename(a.program))[0]
     out = a.out or os.path.join(ROOT, "build", "firmware", stem)
+    steps.start(f"avr-gcc {a.program} for the {a.mcu}")
     elf = bt.build_firmware(a.program, out, a.mcu, extra=[f"-D{d}" for d in a.defines])
     name = os.path.basename(elf)[:-len(f"-{a.mcu}.elf")]
     with open(os.path.join(out, f"{name}.manifest.json")) as f:
@@ -46,6 +49,7 @@ def main(argv=None) -> int:
             t = t["elem"]
         if t["kind"] == "bool":
             recs[fld["name"]] &= 1
+    steps.start(f"{a.ticks} ticks in simavr")
     with tempfile.TemporaryDirectory() as tmp:
         runner = fsim.build_runner(tmp)
         got = fsim.run(runner, elf, a.mcu, prog, [prog.sensors.pack(r) for r in recs])

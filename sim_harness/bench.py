@@ -24,10 +24,13 @@ _ROWS = {k: np.zeros((1, 1)) for k in ("reading", "alpha", "beta", "cmd", "sd", 
 
 def bench(ctrl, args) -> int:
     """Time `ctrl` (made by the command line from args.program) on args.terrain; print the figures."""
+    from .engine import Steps
     sc = Scenario(args.terrain, noise=args.noise, link=args.link)
     D = args.duration
+    steps = Steps(2 + args.repeat, "bench")
 
     # MuJoCo alone replays the controls the controller gave, so both make the same motion
+    steps.start(f"one run of {D:g} simulated s for the servo commands MuJoCo alone replays")
     replay = Episode(ctrl, sc).run(D).ctrl
 
     def mujoco_alone():
@@ -50,13 +53,16 @@ def bench(ctrl, args) -> int:
 
     # interleaved, best of five each: other work on the machine slows them alike
     alone, loop, loop_py = float("inf"), float("inf"), float("inf")
-    for _ in range(args.repeat):
+    for k in range(args.repeat):
+        steps.start(f"round {k + 1} of {args.repeat}: MuJoCo alone, the loop with the C tick, "
+                    "with the Python tick")
         alone, loop = min(alone, mujoco_alone()), min(loop, in_loop())
         loop_py = min(loop_py, in_loop(True))
 
+    N = 20000
+    steps.start(f"the controller's tick ({N} calls) and the sensor read ({N // 4})")
     ep = Episode(ctrl, sc)
     readings = ep.sensors.read_vec(ep.d)
-    N = 20000
     t0 = time.perf_counter()
     for _ in range(N):
         ctrl.tick_vec(*readings)

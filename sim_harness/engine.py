@@ -62,17 +62,19 @@ class Progress:
         self.done = self.failed = 0
         self._last_pct = -10
         self._last_draw = 0.0
+        self.last = ""          # the job that finished last, by name
 
     def line(self) -> str:
         el = time.perf_counter() - self.t0
         eta = el / self.done * (self.total - self.done) if self.done else float("nan")
         eta_s = "?" if eta != eta else f"{eta:.0f} s"
         return (f"{self.label}: {self.done}/{self.total} runs, {self.failed} failed, "
-                f"{el:.0f} s, ETA {eta_s}")
+                f"{el:.0f} s, ETA {eta_s}" + (f" (last done: {self.last})" if self.last else ""))
 
-    def update(self, ok: bool) -> None:
+    def update(self, ok: bool, what: str = "") -> None:
         self.done += 1
         self.failed += 0 if ok else 1
+        self.last = what
         now = time.perf_counter()
         if self.tty:
             if now - self._last_draw >= 0.2 or self.done == self.total:
@@ -90,6 +92,34 @@ class Progress:
         if self.tty and self.done:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class Steps:
+    """`label k/n: what, T s elapsed` on stderr, one line a step as it starts: the stages of a
+    benchmark (a line each, on a terminal or in a CI log alike)."""
+
+    def __init__(self, total: int, label: str, stream=None):
+        self.total, self.label, self.k = total, label, 0
+        self.stream = stream or sys.stderr
+        self.t0 = time.perf_counter()
+
+    def start(self, what: str) -> None:
+        self.k += 1
+        self.stream.write(f"{self.label} {self.k}/{self.total}: {what}, "
+                          f"{time.perf_counter() - self.t0:.0f} s elapsed\n")
+        self.stream.flush()
+
+
+def job_name(job) -> str:
+    """A job by its id (or group) and seed, for the progress line: `slope seed 3`."""
+    if not isinstance(job, dict):
+        return ""
+    name = str(job.get("id") or job.get("group") or "")
+    if "x" in job and job["x"] is not None:
+        name += f" {job['x']}"
+    if "seed" in job:
+        name += f" seed {job['seed']}"
+    return name.strip()
 
 
 def _plain(v) -> bool:
@@ -225,7 +255,7 @@ def run_jobs(fn, jobs, *, workers: int = 1, engine: str = "local", address: str 
     def take(i, res):
         ok, val = res
         if bar:
-            bar.update(ok)
+            bar.update(ok, job_name(jobs[i]))
         if ok:
             out[i] = val
         else:

@@ -1,5 +1,11 @@
 import pytest
 
+from runner_progress import register as _progress
+
+
+def pytest_configure(config):
+    _progress(config)     # a line as each group of tests starts (tests/runner_progress.py)
+
 
 def pytest_addoption(parser):
     parser.addoption("--update-golden", action="store_true", default=False,
