@@ -190,3 +190,24 @@ def test_an_installed_sim_harness_builds_a_controller_with_the_packaged_runtime(
     assert "libgenghis_servo.so" in built, built
     for b in (build, servo_build):
         assert pathlib.Path(b).is_relative_to(tmp_path / "cache"), b
+
+
+def test_the_readme_says_how_to_get_blc_on_path_and_it_does():
+    """README: after `make test`, `. .venv/bin/activate` puts the checkout's blc on PATH (the
+    wheel tests above are its `pipx install .` / `pip install .` line)."""
+    readme = (ROOT / "README.md").read_text()
+    assert "Every command in this README assumes\n`blc` is on your `PATH`" in readme
+    block = readme.split("`blc` is on your `PATH`; get it there with one of\n\n```\n")[1]
+    lines = [x.split("#")[0].strip() for x in block.split("```")[0].splitlines()]
+    assert ". .venv/bin/activate" in lines and "pipx install ." in lines
+    venv = pathlib.Path(sys.prefix)
+    if venv.resolve() != (ROOT / ".venv").resolve():
+        pytest.skip("not run from the checkout's .venv (make test makes it)")
+    env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV",)}
+    env["PATH"] = "/usr/bin:/bin"          # a fresh shell: no venv on PATH
+    r = subprocess.run(["bash", "-c", ". .venv/bin/activate && command -v blc && blc --version"],
+                       cwd=ROOT, capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    where, version = r.stdout.splitlines()[:2]
+    assert pathlib.Path(where).resolve() == (ROOT / ".venv" / "bin" / "blc").resolve()
+    assert version.startswith("blc ")

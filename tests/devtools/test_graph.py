@@ -1,4 +1,5 @@
 """`blc graph`: the network as DOT text (golden) and rendered by Graphviz."""
+import pathlib
 import shutil
 
 import pytest
@@ -181,3 +182,25 @@ def test_a_rendered_picture_has_a_legend(tmp_path):
     assert "cluster_legend" not in out.read_text()          # DOT text stays lean
     p = _prog(EXAMPLES / "follower.bl")
     assert "cluster_legend" in graph.to_dot(p, legend=True)
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz is not installed")
+def test_the_readme_pictures_are_what_their_commands_draw(tmp_path):
+    """README's two pictures, drawn again by the commands printed above them: the same boxes and
+    arrows (graphviz's titles of nodes and edges), whatever it does with the layout. Labels (types,
+    counts) are left out, so that a change of walk.bl's wiring, not of its numbers, asks for a
+    new picture."""
+    import re
+    readme = (ROOT / "README.md").read_text()
+    cmds = re.findall(r"`blc graph ([^`]*) -o (docs/img/[\w.-]+\.svg)`", readme)
+    assert len(cmds) == 2, cmds
+    for args, svg in cmds:
+        assert f"]({svg})" in readme, svg        # shown, not only named
+        out = tmp_path / pathlib.Path(svg).name
+        assert main(["graph"] + [str(ROOT / a) if a.endswith(".bl") else a
+                                 for a in args.split()] + ["-o", str(out)]) == 0
+
+        def words(path):
+            text = pathlib.Path(path).read_text()
+            return sorted(re.findall(r"<title>([^<]*)</title>", text))
+        assert words(out) == words(ROOT / svg), f"{svg} is stale: run `blc graph {args} -o {svg}`"
