@@ -6,13 +6,14 @@ import pytest
 
 from blc.binding import load
 from blc.driver import compile_ir
+from tests.run.conftest import WithInterpreter
 
 
 def _load(tmp_path, name, text, cc="gcc"):
     d = tmp_path / name
     d.mkdir()
     (d / "p.bl").write_text(f"program {name};\n" + text)
-    return load(str(d / "p.bl"), str(d), cc=cc)
+    return WithInterpreter(load(str(d / "p.bl"), str(d), cc=cc), str(d / "p.bl"))
 
 
 # ---- 1. a delayed wire into M.active delivers next tick; the request acts the tick after ------

@@ -3,13 +3,14 @@ import pytest
 
 from blc.binding import load
 from blc.driver import compile_ir
+from tests.run.conftest import WithInterpreter
 
 
 def _load(tmp_path, name, text):
     d = tmp_path / name
     d.mkdir()
     (d / "p.bl").write_text(f"program {name};\n" + text)
-    return load(str(d / "p.bl"), str(d))
+    return WithInterpreter(load(str(d / "p.bl"), str(d)), str(d / "p.bl"))
 
 
 def _diags(tmp_path, text):
