@@ -59,13 +59,14 @@ def test_random_program_on_the_avr_agrees_with_the_interpreter(seed, tmp_path):
 @pytest.mark.skipif(avr_missing() is not None, reason=str(avr_missing()))
 def test_random_f32_program_on_the_avr_agrees_with_the_interpreter(tmp_path):
     # avr-gcc's float is binary32 as the interpreter's f32 (section 5.5): bit for bit there too
-    text = program(7041, floats="f32")  # an f32 sensor and an f32 actuator, 1000 Hz
-    assert "f32" in text and "f64" not in text
+    text = program(7063, floats="f32")
+    assert re.search(r"^sensor \w+: f32;", text, re.M) and "f64" not in text
+    assert re.search(r"^actuator \w+: f32", text, re.M)
     path = tmp_path / "fz.bl"
     path.write_text(text)
     prog, rep = compile_ir(str(path))
     assert prog is not None and 31 <= prog.hz <= 5000, rep.render()
-    assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(7041)) == 120
+    assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(7063)) == 120
 
 
 def test_the_generator_makes_valid_and_varied_programs():
@@ -80,7 +81,11 @@ def test_the_generator_makes_valid_and_varied_programs():
     inst = r"B\d+(\[\d\])?"
     for pattern in (r" @ [1-9]", rf"^suppress {inst}\.i\d+ ", rf"^inhibit {inst}\.i\d+ ",
                     rf"^(suppress|inhibit) {inst}\.o\d+ ", r"^(suppress|inhibit) act\d+ ",
-                    r"^wire \S+ -> act\d+\[\d\] "):
+                    r"^wire \S+ -> act\d+\[\d\] ",
+                    # compound shifts, a loop of a typed bound, a function with no result and
+                    # a call as a statement, a constant table
+                    r" <<= ", r" >>= ", r" in -?\d\.\.\(\d as [iu]\d+\) ",
+                    r"^fn \w+\([^)]*\) \{", r"[{;] f\d+\(", r"^const K\d+: \["):
         assert re.search(pattern, joined, re.M), pattern
 
 

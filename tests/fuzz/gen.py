@@ -214,12 +214,15 @@ class Gen:
                 t = targets[name]
                 if t.startswith("["):
                     et = t[1:t.index(";")]
-                    out.append(f"{name}[{self.index(sc)}] = {self.expr(et, sc)};")
+                    op = self.compound(et) if r.random() < 0.3 else "="
+                    rhs = self.shift_count(sc) if op in ("<<=", ">>=") else self.expr(et, sc)
+                    out.append(f"{name}[{self.index(sc)}] {op} {rhs};")
                 elif t == "S":
                     out.append(f"{name}.x = {self.expr('i16', sc)};")
-                elif t in INTS and r.random() < 0.4:
-                    op = r.choice(["+=", "-=", "*=", "&=", "|=", "^=", "/=", "%="])
-                    out.append(f"{name} {op} {self.expr(t, sc)};")
+                elif t in NUMERIC + self.ftypes and r.random() < 0.4:
+                    op = self.compound(t)
+                    rhs = self.shift_count(sc) if op in ("<<=", ">>=") else self.expr(t, sc)
+                    out.append(f"{name} {op} {rhs};")
                 else:
                     out.append(f"{name} = {self.expr(t, sc)};")
             elif k == 3 and depth < 2:
@@ -231,8 +234,13 @@ class Gen:
             elif k == 4 and depth < 2:
                 v = self.name("k")
                 lo, hi = r.choice([(0, 3), (0, 4), (1, 3), (-2, 2)])
-                body = self.block({**sc, v: "i32"}, targets, ctx, depth + 1)
-                out.append(f"for {v} in {lo}..{hi} {{ {body} }}")
+                # the bounds' type is the variable's (section 6): i32 for literals, or one
+                # given with `as`
+                kt = r.choice(["i32", "i32", "u8", "i16", "i64", "u16"] if lo >= 0 else
+                              ["i32", "i8", "i64"])
+                hi_text = str(hi) if kt == "i32" else f"({hi} as {kt})"
+                body = self.block({**sc, v: kt}, targets, ctx, depth + 1)
+                out.append(f"for {v} in {lo}..{hi_text} {{ {body} }}")
             elif k == 5 and ctx.get("send"):
                 port, t = r.choice(list(ctx["send"].items()))
                 out.append(f"send {port}({self.value(t, sc)});")
@@ -252,6 +260,11 @@ class Gen:
             elif k == 7 and ctx.get("modules"):
                 m = r.choice(ctx["modules"])
                 out.append(f"{r.choice(['activate', 'deactivate'])} {m};")
+            elif k == 8 and self.fns and sc.get("#fn") != "yes" and r.random() < 0.3:
+                # a call as a statement: a function with no result, or one whose result
+                # is not needed
+                name, ps, _ret = r.choice(self.fns)
+                out.append(f"{name}(" + ", ".join(self.expr(pt, sc) for _pn, pt in ps) + ");")
             else:
                 if ctx.get("send"):
                     port, t = r.choice(list(ctx["send"].items()))
@@ -262,6 +275,19 @@ class Gen:
                     if name:
                         out.append(f"{name} = {self.expr(targets[name], sc)};")
         return " ".join(out)
+
+    def compound(self, t):
+        """An assignment operator for type t (section 6: += -= *= /= %= &= |= ^= <<= >>=)."""
+        ops = ["+=", "-=", "*=", "/="]
+        if is_int(t):
+            ops += ["%=", "&=", "|=", "^=", "<<=", ">>="]
+        return self.r.choice(ops)
+
+    def shift_count(self, sc):
+        """A shift count: a u8 literal, at or past the widths now and then, or a u8 value."""
+        if self.r.random() < 0.3:
+            return f"({self.atom('u8', sc, 2)} & 63)"
+        return self.r.choice(["0", "1", "3", "7", "8", "15", "16", "31", "63", "64"])
 
     def value(self, t, sc):
         """A value of any type: scalars, `[T; 3]` arrays, the struct S."""
@@ -294,6 +320,14 @@ class Gen:
             n = self.name("p")
             L.append(f"param {n}: {t} = {self.lit(t)};")
             self.params[n] = t
+        # a constant table and a parameter array, indexed at run time (out of range reads
+        # the zero value, section 6)
+        if r.random() < 0.4:
+            t = r.choice(["[i16; 3]", "[u8; 3]"])
+            n = self.name("K" if r.random() < 0.5 else "p")
+            L.append(f"{'const' if n.startswith('K') else 'param'} {n}: {t} = "
+                     f"{self.value_lit(t)};")
+            (self.consts if n.startswith("K") else self.params)[n] = t
         base = {**self.consts, **self.params}
         for _ in range(r.randint(0, 2)):
             ps = [(self.name("a"), r.choice(NUMERIC + ["bool"] + self.ftypes))
@@ -302,6 +336,11 @@ class Gen:
             sc = {**base, **dict(ps), "#fn": "yes"}
             body = self.block(sc, dict(ps), {})
             n = self.name("f")
+            if r.random() < 0.25:   # no result: called as a statement, may return early
+                L.append(f"fn {n}(" + ", ".join(f"{a}: {t}" for a, t in ps) + f") {{ "
+                         f"if {self.expr('bool', sc)} {{ return; }} {body} }}")
+                self.fns.append((n, ps, None))
+                continue
             L.append(f"fn {n}(" + ", ".join(f"{a}: {t}" for a, t in ps) + f") -> {ret} {{ "
                      f"{body} if {self.expr('bool', sc)} {{ return {self.expr(ret, sc)}; }} "
                      f"return {self.expr(ret, sc)}; }}")
