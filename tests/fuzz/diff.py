@@ -267,6 +267,16 @@ static unsigned char next(void)
     return (unsigned char)(rng >> 24);
 }}
 
+/* a sensor byte: half of them 0x00, 0xFF, 0x7F or 0x80, so whole values are often the limits of
+ * their type (0x7FFF, 0x8000, -1, 0 as an i16 little-endian), and floats often have an exponent
+ * of all ones (infinities and NaN) or of zero (zeros and subnormals); the rest any byte */
+static unsigned char sensor_byte(void)
+{{
+    static const unsigned char edge[4] = {{0x00, 0xFF, 0x7F, 0x80}};
+    unsigned char k = next();
+    return k & 4 ? next() : edge[k & 3];
+}}
+
 /* random bytes in the sensors every few ticks (out-of-range bools and enums, NaN and infinities
  * in floats, extreme integers) and in one parameter byte now and then */
 int main(int argc, char **argv)
@@ -282,7 +292,7 @@ int main(int argc, char **argv)
     for (k = 0; k < n; k++) {{
         if (k % 7 == 0) {{
             unsigned char *p = (unsigned char *)&in;
-            for (j = 0; j < sizeof in; j++) p[j] = next();
+            for (j = 0; j < sizeof in; j++) p[j] = sensor_byte();
         }}
         if (k % 500 == 499) {{
             unsigned char *p = (unsigned char *){P}_params_of(&st);
