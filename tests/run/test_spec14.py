@@ -229,3 +229,45 @@ wire B[0].o -> a;
 """
     prog, codes = _diags(tmp_path, text)
     assert prog is None and "BL0201" in codes and "BL0901" not in codes, codes
+
+
+def test_bytes_outside_a_type_give_one_result_on_every_compiler(tmp_path):
+    # section 7: a bool byte of 2 or an enum byte of 7 is the caller's error; the C does nothing
+    # undefined with it and computes the same from it on gcc, clang and tcc
+    import ctypes
+    import shutil
+    from blc.binding import load
+    text = """program oob at 100 hz;
+enum E { A, B, C }
+sensor b: bool;
+sensor e: E;
+actuator x: u8;
+actuator y: u8;
+actuator z: [bool; 3];
+actuator v: E;
+behavior B { in b: bool; in e: E; out x: u8; out y: u8; out z: [bool; 3]; out v: E;
+  always { send x(b as u8); send y(e as u8); send z([b == true, !b, e == E.C]); send v(e); } }
+wire b -> B.b;
+wire e -> B.e;
+wire B.x -> x;
+wire B.y -> y;
+wire B.z -> z;
+wire B.v -> v;
+"""
+    (tmp_path / "oob.bl").write_text(text)
+    seen = {}
+    for cc in ("gcc", "clang", "tcc"):
+        if shutil.which(cc) is None:
+            continue
+        c = load(str(tmp_path / "oob.bl"), str(tmp_path / cc), cc=cc)
+        got = []
+        for b, e in ((2, 7), (255, 3), (1, 2), (0, 0)):
+            c.sensors.b, c.sensors.e = b, e
+            c._tick(ctypes.addressof(c._state), ctypes.addressof(c.sensors),
+                    ctypes.addressof(c.actuators))
+            a = c.actuators
+            got.append((a.x, a.y, tuple(a.z.v), a.v))
+        seen[cc] = got
+    assert len(seen) >= 2 and len(set(map(tuple, seen.values()))) == 1, seen
+    # values of the type are what the language says
+    assert seen["gcc"][2:] == [(1, 2, (1, 0, 1), 2), (0, 0, (0, 1, 0), 0)]
