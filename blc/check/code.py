@@ -821,6 +821,14 @@ def _exact(e):
         else:
             v = {"+": a + b, "-": a - b, "*": a * b, "&": a & b, "|": a | b, "^": a ^ b}[e.op]
         return v, max(x[1], y[1], abs(v))
+    if isinstance(e, A.Binary) and e.op in ("<<", ">>"):
+        # a literal count: the shifted value, exactly (a count past 63 leaves it to the
+        # operand's own type, whose shift gives 0 or the sign, section 5.2)
+        x, y = _exact(e.left), _exact(e.right)
+        if x is None or y is None or not 0 <= y[0] <= 63:
+            return None
+        v = x[0] << y[0] if e.op == "<<" else x[0] >> y[0]
+        return v, max(x[1], abs(v))
     return None
 
 

@@ -160,6 +160,24 @@ wire X.e -> e;
     assert (out["a"], out["b"], out["d"], out["e"]) == (2147483648, 44, 65535, -1)
 
 
+@pytest.mark.parametrize("expr,value", [
+    ("(1 << 31) as i64", 2147483648),          # a shift's value on the way needs i64 too
+    ("(1 << 40) as i64", 1 << 40),
+    ("((1 << 40) >> 20) as i64", 1 << 20),
+    ("(3 << 30) as i64", 3 << 30),
+    ("(1 << 40) as i32", 0),                   # computed in i64, then wrapped to i32
+    ("(1 << 20) as i64", 1 << 20),             # i32 holds every value: computed in i32
+    ("(1 << 63) as i64", 0),                   # no i64 holds 2^63: the literals' i32
+])
+def test_literal_shifts_under_as(tmp_path, expr, value):
+    text = f"""
+actuator a: i64;
+behavior X {{ out a: i64; always {{ send a(({expr}) as i64); }} }}
+wire X.a -> a;
+"""
+    assert _load(tmp_path, "shl" + str(abs(hash(expr))), text).tick()["a"] == value
+
+
 @pytest.mark.parametrize("decl,ok", [
     ("const A: i8 = -128;", True),
     ("const A: i8 = -129;", False),
