@@ -159,7 +159,41 @@ class Gen:
                 if t not in ("bool", "E") else self.r.choice(names)
         if t in ("bool", "E"):
             return self.lit(t)
+        if t in INTS and self.r.random() < 0.15:
+            # a literal-only operand of `as`: computed in i32, or in i64 where a value on the
+            # way needs it (section 5.1), and folded by blc
+            return f"({self.literal_only(2)} as {t})"
         return f"({self.lit(t)} as {t})"
+
+    def literal_only(self, depth):
+        """A literal-only integer expression whose values on the way all lie in i64 (past it,
+        or through a division by zero, its literals keep their own types and mostly do not
+        fit one another: not what this is for)."""
+        while True:
+            text, _v, big = self._literal_only(depth)
+            if big <= INTS["i64"][1]:
+                return text
+
+    def _literal_only(self, depth):
+        """(text, exact value, largest magnitude on the way)."""
+        r = self.r
+        if depth == 0 or r.random() < 0.3:
+            v = r.choice([0, 1, 2, 3, 7, 31, 100, 255, 65535, 2147483647, -2147483648,
+                          4294967295, 1 << 40, -(1 << 62), 9223372036854775807])
+            return (f"({v})" if v < 0 else r.choice([str(v), hex(v)])), v, abs(v)
+        op = r.choice(["+", "-", "*", "/", "%", "&", "|", "^", "<<", ">>"])
+        a, x, bx = self._literal_only(depth - 1)
+        if op in ("<<", ">>"):
+            n = r.choice([0, 1, 8, 20, 31, 32, 40, 62, 63])
+            v = x << n if op == "<<" else x >> n
+            return f"({a} {op} {n})", v, max(bx, abs(v))
+        b, y, by = self._literal_only(depth - 1)
+        if op in "/%" and y == 0:
+            return a, x, bx
+        q = abs(x) // abs(y) * (1 if (x < 0) == (y < 0) else -1) if op in "/%" else 0
+        v = {"+": x + y, "-": x - y, "*": x * y, "/": q, "%": x - y * q, "&": x & y,
+             "|": x | y, "^": x ^ y}[op]
+        return f"({a} {op} {b})", v, max(bx, by, abs(v))
 
     def index(self, sc):
         """An array index: a run-time integer, or a constant in range."""
