@@ -37,7 +37,8 @@ eval: $(STAMP)
 	$(PY) -m sim_harness.eval --engine $(ENGINE) $(if $(ADDRESS),--address $(ADDRESS)) $(if $(PARAMS),--params $(PARAMS))
 
 # Random programs, each built by gcc -O0/-O2, clang and tcc (warning-free) and ticked beside the
-# reference interpreter (tools/fuzz.py), for FUZZ_TIME seconds; then the mutation fuzzer
+# reference interpreter (tools/fuzz.py: a quarter with floats, every 5th the firmware carries on
+# the AVR in simavr, every 8th under ASan+UBSan), for FUZZ_TIME seconds; then the mutation fuzzer
 # (tests/test_fuzz.py) on fresh random inputs. Failing programs land in out/fuzz/.
 FUZZ_TIME ?= 1800
 fuzz: $(STAMP)
