@@ -58,3 +58,25 @@ def test_the_slow_gait_s_rear_delay_is_three_step_times_not_the_time_since_the_l
     steps = (rec["stepping"][1:] & ~rec["stepping"][:-1]).sum(axis=0)
     assert steps.min() >= 3, steps
     assert (x[-1] - x[0]) * 100 / 20.0 > 0.8
+
+
+def heading_change(walk, seconds, seed=0, **sc):
+    """One run over the paper's link, noise 1: the heading's change, degrees."""
+    from sim_harness import metrics
+    c = walk.clone()
+    ep = Episode(c, Scenario("flat", seed=seed, noise=1.0, link="paper", **sc))
+    quat = []
+    for _ in range(int(round(seconds * 100))):
+        ep.tick()
+        quat.append(ep.sensors.truth(ep.d)["quat"])
+    yaw = np.degrees(np.unwrap(metrics.yaw_of(np.array(quat))))
+    return float(yaw[-1] - yaw[0])
+
+
+def test_turn_in_place_makes_the_paper_s_rate(walk):
+    # 6.2: 360 degrees in place in about 20 s. The yaw balance weighs only the legs on the ground, and
+    # aiming at level sides it ended each stance half way through the legs' travel: half the turn the
+    # step lengths ask for (seed 1: 120 degrees in 10 s). Aimed at the mirror of where the steps put the
+    # feet (SpeedDirection.yaw_target), the stance legs sweep the whole step
+    yaw = heading_change(walk, 10.0, seed=1, commands=(0, 100, 0))
+    assert abs(yaw) >= 180.0, yaw
