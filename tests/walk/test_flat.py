@@ -80,3 +80,18 @@ def test_turn_in_place_makes_the_paper_s_rate(walk):
     # feet (SpeedDirection.yaw_target), the stance legs sweep the whole step
     yaw = heading_change(walk, 10.0, seed=1, commands=(0, 100, 0))
     assert abs(yaw) >= 180.0, yaw
+
+
+def test_cliff_avoidance_stays_quiet_on_flat_ground(walk):
+    # Land's deep bit (a leg come down from a step lower than it stood by edge_depth: an edge?) was read
+    # against the leg's own lift before the step and at once: over the link a touchdown is heard some
+    # 25 ticks late while Land runs on, and the height balance had lowered the others while the leg was
+    # up, so a landing on flat ground read deep and cliff avoidance slowed the robot to caution_speed
+    # (seeds 0-2, 20 s: the cliff bit set in every run, 60 / 36 / 49 cm walked; now 91 / 104 / 109)
+    c = walk.clone()
+    ep = Episode(c, Scenario("flat", seed=0, noise=1.0, link="paper"))
+    bits = 0
+    for _ in range(2000):
+        ep.tick()
+        bits |= int(c.actuator("body_reflexes"))
+    assert not bits & 32, bits          # BODY_CLIFF
