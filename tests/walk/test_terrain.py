@@ -1,0 +1,34 @@
+"""controllers/walk.bl's terrain behaviours (issue 12): the paper's section 6 cases, each a short run."""
+import numpy as np
+import pytest
+
+from sim_harness import metrics
+from sim_harness.loop import Scenario
+
+from .test_walk import HAVE_BLC, Run, walk  # noqa: F401  (walk: the module's compiled program, a fixture)
+
+pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+
+
+def test_standing_over_a_hole_the_whiskers_neither_raise_nor_turn_the_body(walk):
+    """5, 6.1: standing (no speed or turn commanded) with the left front foot over a 4 cm hole the
+    whiskers touch the hole's far rim. Steps anticipation raised the front for a step to climb and the
+    pitch balance took the posture from the legs finding support: the body sank from 8 to 5.5 cm and
+    tipped 13 degrees, the foot on the hole's floor 90% of the last second. Standing, it does not act."""
+    r = Run(walk, Scenario("hole", {"d": 0.04, "leg": 0, "size": 0.12}, commands=(0, 0, 0))).run(4.0)
+    br = np.array(r["body_reflexes"])
+    assert not (br & (8 | 16)).any()
+    tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
+    assert tilt[-100:].max() < 8.0
+    assert r["pos"][-1, 2] > 0.075                    # the body not sunk (it stands 7.9 cm up)
+    assert r["feet"][-100:, 0].mean() > 0.9           # the foot on the hole's floor
+
+
+def test_standing_against_a_wall_the_whiskers_do_not_turn_the_robot(walk):
+    """5: wall avoidance "slightly decrements the step length of legs on the opposite side". Standing
+    (no speed or turn commanded) the step length is 0: the turn it added walked the robot round in
+    place, 28 degrees in 4 s with its whiskers on a wall at 20 degrees. Standing it takes no step."""
+    r = Run(walk, Scenario("wall", {"dist": 0.0, "angle": 20.0}, commands=(0, 0, 0))).run(4.0)
+    assert not (np.array(r["body_reflexes"]) & 16).any()
+    assert not r["stepping"].any()
+    assert abs(r.heading_deg()) < 8.0
