@@ -1,4 +1,5 @@
 """`blc graph`: the network as DOT text (golden) and rendered by Graphviz."""
+import pathlib
 import shutil
 
 import pytest
@@ -131,9 +132,75 @@ def test_overview_folds_modules_into_boxes():
     assert len(edges) < len(_edges(graph.to_dot(p))) / 2
 
 
+def _wires_between_boxes(p):
+    """The overview's arrows counted from the network itself: every wire and every S/I node's
+    control wire, one an instance, by (tail box, head box, kind, delayed)."""
+    mod = {b.name: b.module for b in p.behaviors}
+
+    def box(kind, name):
+        if kind in ("out", "in") and mod.get(name):
+            return "g_" + mod[name]
+        return {"out": "b_", "in": "b_", "sensor": "s_", "actuator": "a_",
+                "module": "g_"}[kind] + name
+    want = {}
+    for s in list(p.in_sinks.values()) + list(p.out_sinks.values()) + p.act_sinks + p.mod_sinks:
+        head = box(s.kind, s.name)
+        ends = [(x.src, "wire", x.delayed) for x in s.inbound]
+        ends += [(n.control, n.kind, n.delayed) for n in s.nodes]
+        for src, kind, delayed in ends:
+            tail = box(src.kind, src.name)
+            if tail != head:
+                key = (tail, head, kind, delayed)
+                want[key] = want.get(key, 0) + 1
+    return want
+
+
+@pytest.mark.parametrize("path", [PROGRAMS / "net.bl", ROOT / "controllers" / "walk.bl"])
+def test_overview_counts_every_wire_once_an_instance(path):
+    import re
+    p = _prog(path)
+    got = {}
+    for e in _edges(graph.overview_dot(p)):
+        a, b = re.match(r'"([^"]+)" -> "([^"]+)"', e).groups()
+        label = re.search(r'label="([^"]*)"', e)
+        label = label.group(1) if label else ""
+        kind = {"S": "suppress", "I": "inhibit"}.get(label.split(" ")[0], "wire")
+        n = re.search(r"×(\d+)", label)
+        key = (a, b, kind, "dashed" in e)
+        assert key not in got, e
+        got[key] = int(n.group(1)) if n else 1
+    # a wire out of an output with its own S/I nodes is counted too (net.bl's Src[1].y, walk.bl's
+    # Step outputs under inhibition): Src -> Sink carries Src[0..2].y, three wires
+    assert got == _wires_between_boxes(p)
+    if path.name == "net.bl":
+        assert got[("b_Src", "b_Sink", "wire", False)] == 3
+
+
 def test_a_rendered_picture_has_a_legend(tmp_path):
     out = tmp_path / "f.dot"
     assert main(["graph", str(EXAMPLES / "follower.bl"), "-o", str(out)]) == 0
     assert "cluster_legend" not in out.read_text()          # DOT text stays lean
     p = _prog(EXAMPLES / "follower.bl")
     assert "cluster_legend" in graph.to_dot(p, legend=True)
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz is not installed")
+def test_the_readme_pictures_are_what_their_commands_draw(tmp_path):
+    """README's two pictures, drawn again by the commands printed above them: the same boxes and
+    arrows (graphviz's titles of nodes and edges), whatever it does with the layout. Labels (types,
+    counts) are left out, so that a change of walk.bl's wiring, not of its numbers, asks for a
+    new picture."""
+    import re
+    readme = (ROOT / "README.md").read_text()
+    cmds = re.findall(r"`blc graph ([^`]*) -o (docs/img/[\w.-]+\.svg)`", readme)
+    assert len(cmds) == 2, cmds
+    for args, svg in cmds:
+        assert f"]({svg})" in readme, svg        # shown, not only named
+        out = tmp_path / pathlib.Path(svg).name
+        assert main(["graph"] + [str(ROOT / a) if a.endswith(".bl") else a
+                                 for a in args.split()] + ["-o", str(out)]) == 0
+
+        def words(path):
+            text = pathlib.Path(path).read_text()
+            return sorted(re.findall(r"<title>([^<]*)</title>", text))
+        assert words(out) == words(ROOT / svg), f"{svg} is stale: run `blc graph {args} -o {svg}`"
