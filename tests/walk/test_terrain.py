@@ -32,3 +32,14 @@ def test_standing_against_a_wall_the_whiskers_do_not_turn_the_robot(walk):
     assert not (np.array(r["body_reflexes"]) & 16).any()
     assert not r["stepping"].any()
     assert abs(r.heading_deg()) < 8.0
+
+
+def test_walking_up_a_slope_is_not_a_cliff(walk):
+    """(an extension to 5's cliff avoidance) walking up a 20 degree slope over the paper's link the front
+    legs search for support (slope adaptation holds the legs back, their load reads short of touchdown):
+    cliff avoidance took that for a cliff and backed the robot down the slope, 19 cm in 20 s (seed 1).
+    Nose up the ground rises ahead: a front leg searching there is not at a cliff."""
+    sc = Scenario("slope", {"a": 20.0}, seed=1, noise=1.0, link="paper")
+    r = Run(walk, sc).run(10.0)
+    assert not (np.array(r["body_reflexes"]) & 32).any()
+    assert r["pos"][-1, 0] - r["pos"][0, 0] > 0.05
