@@ -49,7 +49,8 @@ def one(job):
     x = tr.pos[:, 0]
     return dict(case=job["case"], seed=job["seed"], speed=mt["forward_speed_cm_s"], falls=mt["falls"],
                 heading=mt["heading_deg"], stuck=mt["time_stuck_s"], max_x=float(x.max()),
-                path=mt["path_length_cm"])
+                path=mt["path_length_cm"], lost=bits(np.array(c.actuator("leg_lost"), dtype=bool)),
+                broken=bits(np.array(c.actuator("force_broken"), dtype=bool)))
 
 
 def bits(v):
@@ -66,8 +67,8 @@ def trace(fault, seed, a, params):
     for k, v in params.items():
         c.params()[k] = v
     print(f"{fault}, seed {seed}, link {a.link}")
-    print("    t      x  head  force_beta (LF..RR)          stepping ground broken lost")
-    lights = ("stepping", "on_ground", "force_broken", "leg_lost")
+    print("    t      x  head  force_beta (LF..RR)          stepping ground broken lost   land   search body")
+    lights = ("stepping", "on_ground", "force_broken", "leg_lost", "land_active", "search_active")
     for k in range(int(round(a.T * 100))):
         r, _a, _b = ep.tick()
         if k % 20 == 0:
@@ -76,7 +77,8 @@ def trace(fault, seed, a, params):
             f = np.array(c.sensors["force_beta"][0])
             fs = " ".join(f"{int(v):4d}" for v in f)
             ls = " ".join(bits(np.array(c.actuator(n), dtype=bool)) for n in lights)
-            print(f"{k / 100:5.1f} {t['pos'][0] * 100:6.1f} {yaw:5.1f}  {fs}  {ls}")
+            body = int(np.asarray(c.actuator("body_reflexes")).ravel()[0])
+            print(f"{k / 100:5.1f} {t['pos'][0] * 100:6.1f} {yaw:5.1f}  {fs}  {ls} {body:3d}")
 
 
 def fault_text(kind, leg, stuck):
@@ -142,14 +144,17 @@ def main(argv=None):
     for r in res:
         by.setdefault(r["case"], []).append(r)
     flat = np.mean([r["speed"] for r in by.get("flat", [])]) if "flat" in by else None
-    print(f"{'case':12s} {'speed':>7s} {'sd':>6s} {'min':>6s} {'ratio':>6s} {'falls':>5s} {'n':>3s}  worst seeds")
+    print(f"{'case':12s} {'speed':>7s} {'sd':>6s} {'min':>6s} {'ratio':>6s} {'falls':>5s} {'n':>3s}  worst seeds"
+          "            legs out at the end (LF..RR: runs)")
     for name, rs in by.items():
         v = np.array([r["speed"] for r in rs])
         falls = sum(r["falls"] for r in rs)
         ratio = v.mean() / flat if flat else float("nan")
         worst = sorted(rs, key=lambda r: r["speed"])[:3]
         w = " ".join(f"{r['seed']}:{r['speed']:.2f}{'F' if r['falls'] else ''}" for r in worst)
-        print(f"{name:12s} {v.mean():7.2f} {v.std():6.2f} {v.min():6.2f} {ratio:6.2f} {falls:5d} {len(rs):3d}  {w}")
+        out = np.sum([[ch == "1" for ch in r["lost"]] for r in rs], axis=0)
+        print(f"{name:12s} {v.mean():7.2f} {v.std():6.2f} {v.min():6.2f} {ratio:6.2f} {falls:5d} {len(rs):3d}  {w:22s} "
+              + " ".join(str(int(k)) for k in out))
 
 
 if __name__ == "__main__":

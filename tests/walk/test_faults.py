@@ -34,7 +34,7 @@ def linked(walk, seconds, seed=0, fault="", lights=("leg_lost", "force_broken"),
     for _ in range(int(round(seconds * 100))):
         ep.tick()
         for k in lights:
-            rec[k].append(np.array(c.actuator(k), dtype=bool))
+            rec[k].append(np.array(c.actuator(k)))
     return {k: np.array(v) for k, v in rec.items()}
 
 
@@ -47,3 +47,15 @@ def test_with_leg_check_on_no_working_leg_is_put_out_of_the_ring_over_the_serial
     r = linked(walk, 5.0, seed=1, params={"frozen_lifts": 2})
     assert not r["leg_lost"].any(), f"legs put out: {np.flatnonzero(r['leg_lost'][-1])}"
     assert not r["force_broken"].any()
+
+
+def test_contact_thresholds_scale_with_a_payload_not_on_the_bare_robot(walk):
+    """LoadScale (faults.bl): the touchdown and lift-off thresholds follow the load the legs carry. With
+    1 kg on the body the legs' force readings add up to some 1100..1300 counts (the bare robot's 520..760),
+    and the thresholds rise by a third or more; the bare robot keeps the thresholds it was tuned with
+    nearly all the time. Without the scaling the 0.5 kg robot walked 31% faster than the bare one
+    (tools/walk_faults.py, link paper, seeds 0-3: 3.53 against 2.70 cm/s)."""
+    bare = linked(walk, 6.0, seed=0, lights=("load_scale",))["load_scale"].ravel()
+    heavy = linked(walk, 6.0, seed=0, fault="payload=1", lights=("load_scale",))["load_scale"].ravel()
+    assert np.mean(bare[200:] == 256) > 0.9, f"bare robot: scale {np.percentile(bare[200:], [10, 50, 90])}"
+    assert np.mean(heavy[300:]) > 1.3 * 256, f"1 kg: scale {np.percentile(heavy[300:], [10, 50, 90])}"

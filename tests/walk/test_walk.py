@@ -250,7 +250,6 @@ def test_skip_at_the_end_of_travel_does_not_hold_a_step_for_ever(walk):
         assert onsets(st[350:, leg]) >= 1, leg         # and every leg still steps after 3.5 s
 
 
-@pytest.mark.xfail(strict=True, reason="on the fitted robot of issue 11 (140 deg/s servos, deadband, force read from the servo current): the light `descending` first fires with the body centre at 0.187 m, short of the 0.20 the test wants (it passed on walk2's branch, before walk's gait changes were merged); issue 12")
 def test_cliff_avoidance_tells_a_step_down_from_a_cliff(walk, flat):
     """5 (an extension): once a middle leg stands well below the rear leg behind it, the robot is half way
     down a step (a middle leg reaches no deeper than 3 cm by itself): cliff avoidance lets the front legs
