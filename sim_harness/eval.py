@@ -41,6 +41,7 @@ FAULTS = (
     ("frozen_alpha_LM", dict(frozen_servo=((1, "alpha"),))),
     ("frozen_beta_LM", dict(frozen_servo=((1, "beta"),))),
     ("frozen_LM", dict(frozen_servo=((1, "both"),))),       # the whole leg: issue 12's "any one leg frozen"
+    ("frozen_LF", dict(frozen_servo=((0, "both"),))),       # ... its worst case, a front leg (tools/walk_faults.py)
     ("limp_LM", dict(limp_servo=((1, "both"),))),
     ("weak_servos_0_5", dict(weak_servo=0.5)),
     ("payload_0_5kg", dict(payload_kg=0.5)),
