@@ -51,7 +51,7 @@ def test_with_leg_check_on_no_working_leg_is_put_out_of_the_ring_over_the_serial
 
 def test_contact_thresholds_scale_with_a_payload_not_on_the_bare_robot(walk):
     """LoadScale (faults.bl): the touchdown and lift-off thresholds follow the load the legs carry. With
-    1 kg on the body the legs' force readings add up to some 1100..1300 counts (the bare robot's 520..760),
+    1 kg on the body the legs' force readings add up to some 1050..1300 counts (the bare robot's 520..760),
     and the thresholds rise by a third or more; the bare robot keeps the thresholds it was tuned with
     nearly all the time. Without the scaling the 0.5 kg robot walked 31% faster than the bare one
     (tools/walk_faults.py, link paper, seeds 0-3: 3.53 against 2.70 cm/s)."""
