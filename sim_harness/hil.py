@@ -1,7 +1,7 @@
 """Hardware in the loop: the on-board firmware in simavr is the simulated robot's microcontroller.
 
 usage: python -m sim_harness.hil --program controllers/walk.bl [--mcu atmega2560] [--terrain rough]
-                                 [--seed 0] [--noise 0] [--duration 20] [--out out/hil]
+                                 [--seed 0] [--noise 0] [--duration 20] [--faults F] [--out out/hil]
 (make hil PROGRAM=... [MCU=...] [TERRAIN=...]). Simulated time is the one clock: each tick of the
 program's rate the MuJoCo robot reads its sensors and sends them in a SENSORS frame, whose bytes
 reach the firmware's UART at the line's rate (500000 baud: 320 cycles a byte at 16 MHz); the
@@ -109,6 +109,8 @@ def _record(ep: Episode, n: int, brain) -> tuple[Trace, dict]:
     t0 = time.perf_counter()
     for i in range(n):
         r = sens.read_vec(d)
+        for j, v in ep.sensor_faults:      # broken force sensors (faults.py), as Episode.tick reads them
+            r[0][j] = v
         FB[i] = r[0]
         nxt = brain(i, r)
         a, b = cmd
@@ -170,14 +172,33 @@ class FirmwareBrain:
 
 
 class HostBrain:
-    """The same generated C built for this machine, ticked in process with the same one-tick link."""
+    """The same generated C built for this machine, ticked in process with the same one-tick link;
+    with a manifest, it also keeps each reading as the SENSORS payload the firmware would get."""
 
-    def __init__(self, ctrl, safe):
+    def __init__(self, ctrl, safe, manifest: dict | None = None):
         self.ctrl, self.safe, self.tick_hz = ctrl, safe, ctrl.tick_hz
+        self.payloads = []
+        if manifest is not None:
+            self.prog, self.fields = sp.Program.of(manifest), sensor_fields(manifest)
 
     def __call__(self, i: int, r):
+        if hasattr(self, "prog"):
+            self.payloads.append(pack_sensors(self.prog, self.fields, *r))
         a, b = self.ctrl.tick_vec(*r)
         return np.array(a, float), np.array(b, float)
+
+
+def closed_loop_readings(program: str, manifest: dict, scenario: Scenario, duration: float) -> tuple[list, Trace]:
+    """The SENSORS payloads of the in-process loop with the one-tick link (HostBrain), one a tick:
+    the readings the firmware gets in `make hil` (its trajectory and commands are this loop's to
+    the bit, tests/firmware/test_hil.py), which bench/firmware.py replays into the firmware in
+    simavr without the physics in between."""
+    from .controller import load_program
+    ctrl = load_program(program)
+    brain = HostBrain(ctrl, tuple(np.array(v, float) for v in ctrl.safe()), manifest)
+    ep = Episode(Remote(manifest, program), scenario)
+    tr, _ = _record(ep, int(round(duration * int(manifest["tick_hz"]))), brain)
+    return brain.payloads, tr
 
 
 def run(program: str, mcu: str, scenario: Scenario, duration: float, out: str, check: bool = True,
@@ -264,11 +285,23 @@ def main(argv=None) -> int:
     ap.add_argument("--noise", type=float, default=0.0)
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--cmd-speed", type=int, default=100)
+    ap.add_argument("--faults", default="", metavar="NAME=VALUE;...",
+                    help="the robot's faults (sim_harness/faults.py), e.g. 'dead-force=LM;frozen-servo=RR:beta'")
     ap.add_argument("--no-check", action="store_true", help="skip the in-process runs to compare with")
     ap.add_argument("--out", default="out/hil")
     a = ap.parse_args(argv)
-    sc = Scenario(a.terrain, parse_params(a.terrain_params), a.seed, a.noise, 0.0, (a.cmd_speed, 0, 0))
-    print(f"hil: {a.program} on the {a.mcu} in simavr, {a.terrain} seed {a.seed}, {a.duration:g} s", file=sys.stderr)
+    from .faults import FaultError, Faults
+    try:
+        fl = Faults.parse(a.faults)
+    except FaultError as e:
+        print(f"error: --faults: {e}", file=sys.stderr)
+        return 2
+    if fl.extra_latency_ms:
+        print("error: --faults: latency-ms has no place here: the link's delay is the firmware's own", file=sys.stderr)
+        return 2
+    sc = Scenario(a.terrain, parse_params(a.terrain_params), a.seed, a.noise, 0.0, (a.cmd_speed, 0, 0), faults=fl)
+    print(f"hil: {a.program} on the {a.mcu} in simavr, {a.terrain} seed {a.seed}, {a.duration:g} s, "
+          f"faults {fl.describe()}", file=sys.stderr)
     try:
         res = run(a.program, a.mcu, sc, a.duration, a.out, check=not a.no_check)
     except (HilError, ControllerError, OSError, ValueError) as e:

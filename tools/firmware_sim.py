@@ -40,15 +40,18 @@ def build_runner(out: str) -> str:
     return exe
 
 
-def run(runner: str, elf: str, mcu: str, prog: sp.Program, payloads: list, timeout: float = 600.0) -> dict:
-    """A hello, then one SENSORS frame a payload (seq = index). Returns hello, acts, acks, cycles, counters."""
+def run(runner: str, elf: str, mcu: str, prog: sp.Program, payloads: list, timeout: float = 600.0,
+        profile: str | None = None) -> dict:
+    """A hello, then one SENSORS frame a payload (seq = index). Returns hello, acts, acks, cycles, counters.
+    profile: a file for the cycles of each instruction address inside the ticks (simavr_run -P)."""
     frames = [sp.encode_frame(sp.HELLO, 0, prog.hello(sp.ROLE_CONTROLLER))]
     frames += [sp.encode_frame(sp.SENSORS, k & 0xFFFF, p) for k, p in enumerate(payloads)]
     with tempfile.TemporaryDirectory(prefix="blc-simavr-") as tmp:
         fin, fout = os.path.join(tmp, "in.bin"), os.path.join(tmp, "out.bin")
         with open(fin, "wb") as f:
             f.write(b"".join(frames))
-        p = subprocess.run([runner, "-m", mcu, "-f", "16000000", elf, fin, fout], capture_output=True, text=True,
+        p = subprocess.run([runner, "-m", mcu, "-f", "16000000"] + (["-P", profile] if profile else []) + [elf, fin, fout],
+                           capture_output=True, text=True,
                            timeout=timeout)
         if p.returncode != 0:
             raise SimError(f"simavr_run failed (exit {p.returncode}): {p.stderr.strip()}")

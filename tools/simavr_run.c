@@ -1,6 +1,6 @@
 /* simavr_run.c: runs firmware in simavr: one serial exchange at a time, or in real time on a pty.
  *
- * usage: simavr_run [-m MCU] [-f HZ] [-t CYCLES] FIRMWARE.elf INPUT OUTPUT
+ * usage: simavr_run [-m MCU] [-f HZ] [-t CYCLES] [-P PROFILE] FIRMWARE.elf INPUT OUTPUT
  * INPUT holds on-wire frames (each ending in its 0 delimiter). Each is fed to UART0 and the
  * simulation runs until the firmware has sent one whole frame back (or CYCLES pass, default
  * 4000000); then the next. Every byte the firmware sent goes to OUTPUT. On stdout, one line a
@@ -86,6 +86,13 @@ static FILE *path_out;
 static int hold_reset;                      /* -b: held in reset until the first byte from the pty */
 static const char *dump_path;               /* -d: the flash, at the end */
 static int hil_mode;                        /* -x */
+/* -P FILE: the cycles of each instruction address inside program ticks (GPIOR0 = 1), over the
+ * whole run and in its longest tick: "pc CYCLES_ALL CYCLES_WORST" a line (bench/firmware.py
+ * --profile names the functions) */
+static const char *prof_path;
+static uint64_t *prof_all, *prof_tick, *prof_worst;
+static avr_cycle_count_t prof_worst_len;
+static size_t prof_n;
 
 static void log_frame(const char *dir, const unsigned char *p, size_t n)
 {
@@ -159,6 +166,17 @@ static void on_gpior0(struct avr_t *avr, avr_io_addr_t addr, uint8_t v, void *pa
     (void)param;
     if (v && !avr->data[addr]) tick_start = avr->cycle;
     if (!v && avr->data[addr]) {
+        if (prof_tick) {
+            size_t k;
+            if (avr->cycle - tick_start > prof_worst_len) {
+                prof_worst_len = avr->cycle - tick_start;
+                memcpy(prof_worst, prof_tick, prof_n * sizeof *prof_tick);
+            }
+            for (k = 0; k < prof_n; k++) {
+                prof_all[k] += prof_tick[k];
+                prof_tick[k] = 0;
+            }
+        }
         if (hil_mode) {
             printf("k %llu %llu\n", (unsigned long long)tick_start, (unsigned long long)(avr->cycle - tick_start));
         } else if (pty_mode) {
@@ -171,6 +189,35 @@ static void on_gpior0(struct avr_t *avr, avr_io_addr_t addr, uint8_t v, void *pa
         ticks++;
     }
     avr->data[addr] = v;
+}
+
+/* one instruction (or an interrupt's entry), its cycles counted at its address inside a tick */
+static int step(avr_t *avr)
+{
+    avr_flashaddr_t pc;
+    avr_cycle_count_t c;
+    int st;
+    if (!prof_tick || !avr->data[GPIOR0_DATA]) return avr_run(avr);
+    pc = avr->pc;
+    c = avr->cycle;
+    st = avr_run(avr);
+    if (pc / 2 < prof_n) prof_tick[pc / 2] += avr->cycle - c;
+    return st;
+}
+
+static int write_profile(void)
+{
+    FILE *f = fopen(prof_path, "w");
+    size_t k;
+    if (!f) {
+        fprintf(stderr, "error: cannot write %s\n", prof_path);
+        return 1;
+    }
+    for (k = 0; k < prof_n; k++)
+        if (prof_all[k] || prof_worst[k])
+            fprintf(f, "%zx %llu %llu\n", 2 * k, (unsigned long long)prof_all[k], (unsigned long long)prof_worst[k]);
+    fclose(f);
+    return 0;
 }
 
 static void on_stop(int sig)
@@ -488,6 +535,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "-l")) log_path = argv[i + 1];
         else if (!strcmp(argv[i], "-b")) boot_path = argv[i + 1];
         else if (!strcmp(argv[i], "-d")) dump_path = argv[i + 1];
+        else if (!strcmp(argv[i], "-P")) prof_path = argv[i + 1];
         else if (!strcmp(argv[i], "-a") && nadc < 16
                  && sscanf(argv[i + 1], "%d=%d", &adc_ch[nadc], &adc_count[nadc]) == 2 && adc_ch[nadc] >= 0
                  && adc_ch[nadc] < 16 && adc_count[nadc] >= 0 && adc_count[nadc] < 1024)
@@ -576,11 +624,18 @@ int main(int argc, char **argv)
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), on_xoff, NULL);
     in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
     avr_register_io_write(avr, GPIOR0_DATA, on_gpior0, NULL);
+    if (prof_path) {
+        prof_n = ((size_t)avr->flashend + 1) / 2;
+        prof_all = calloc(prof_n, sizeof *prof_all);
+        prof_tick = calloc(prof_n, sizeof *prof_tick);
+        prof_worst = calloc(prof_n, sizeof *prof_worst);
+        if (!prof_all || !prof_tick || !prof_worst) return 2;
+    }
 
     /* let the firmware set up its UART and send what it sends at start, before the first byte:
      * a lone delimiter and its hello (two "frames"), after its P_init */
     while (frames_out < 2 && avr->cycle < limit) {
-        int st = avr_run(avr);
+        int st = step(avr);
         if (st == cpu_Done || st == cpu_Crashed) break;
     }
     while (pos < n) {
@@ -594,11 +649,11 @@ int main(int argc, char **argv)
                 avr_raise_irq(in_irq, b);
                 if (b == 0) break;
             } else {
-                state = avr_run(avr);
+                state = step(avr);
             }
         }
         while (frames_out < want && avr->cycle - t0 < limit && state != cpu_Done && state != cpu_Crashed)
-            state = avr_run(avr);
+            state = step(avr);
         if (state == cpu_Done || state == cpu_Crashed) {
             fprintf(stderr, "error: the firmware %s at cycle %llu\n", state == cpu_Done ? "stopped" : "crashed",
                     (unsigned long long)avr->cycle);
@@ -606,6 +661,7 @@ int main(int argc, char **argv)
         }
     }
     fflush(out);
+    if (prof_path && write_profile() != 0) return 2;
     fprintf(stderr, "simavr_run: %lu ticks, %lu frames out, %llu cycles\n", ticks, frames_out,
             (unsigned long long)avr->cycle);
     return 0;
