@@ -547,7 +547,7 @@ class Emitter:
             state += [f"uint8_t mod_active[{nm}];", f"uint8_t mod_on[{nm}];",
                       f"uint8_t mod_off[{nm}];"]
         if p.node_count:
-            state.append(f"uint32_t win[{p.node_count}];")
+            state.append(f"{self.win_ctype()} win[{p.node_count}];")
         if p.delayed_sensors:
             state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
         for m in p.modules:
@@ -621,6 +621,10 @@ class Emitter:
     def timer_ctype(self, b: ir.Behavior, timer: str) -> str:
         """A timer's count of ticks left: the narrowest that holds every start (widths.py)."""
         return self.counter_ctype(self.plan.timer_most[(b.name, timer)])
+
+    def win_ctype(self) -> str:
+        """The window counters: the narrowest type that holds the longest window (widths.py)."""
+        return self.counter_ctype(self.plan.win_most)
 
     def mtime_ctype(self, b: ir.Behavior) -> str:
         """A machine's ticks in its state, saturating at the longest `after` (widths.py)."""
@@ -726,6 +730,8 @@ class Emitter:
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if b.replicated:     # called for its instances alone: an index's bounds check can go
+            body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
             body.append("    (void)in;")
         # nothing sent yet this tick
@@ -785,6 +791,8 @@ class Emitter:
     def enter_fn(self, b: ir.Behavior) -> dict:
         P = self.P
         body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if b.replicated:     # called for its instances alone: an index's bounds check can go
+            body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
             body.append("    (void)in;")
         body += ["    self->m_state = st;", "    self->m_time = 0u;",
@@ -1058,7 +1066,7 @@ class Emitter:
             nid = self.slot(n.id)
             L.append(f"{ind}    /* {n.kind} by {self.label(n.control.text())}"
                      f"{' delayed' if n.delayed else ''} ({self.where(n.span)}) */")
-            L.append(f"{ind}    if ({sent}) s->win[{nid}] = bl_at_least1({ticks});")
+            L.append(f"{ind}    if ({sent}) s->win[{nid}] = ({self.win_ctype()})bl_at_least1({ticks});")
             L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
             L.append(f"{ind}        s->win[{nid}]--;")
             L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")

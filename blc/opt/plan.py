@@ -34,6 +34,7 @@ class Plan:
         # widths.py (both forms)
         self.timer_most = widths.timer_bounds(prog)
         self.mtime_most = widths.machine_bounds(prog)
+        self.win_most = widths.window_bound(prog)
         # functions.py: reachable in both forms, inlined only when optimising
         self.reachable = functions.reachable(prog)
         self.inline = functions.inlined(prog) & self.reachable if optimise else frozenset()
@@ -111,6 +112,8 @@ class Plan:
                  for (bn, tm), m in sorted(self.timer_most.items())])
         section("machines, the longest `after` (widths.py)",
                 [f"{bn}: {'unbounded' if m is None else m}" for bn, m in sorted(self.mtime_most.items())])
+        section("windows, the longest a node opens (widths.py)",
+                [f"{'unbounded' if self.win_most is None else self.win_most}"] if p.node_count else [])
         return "\n".join(L) + "\n"
 
 

@@ -66,3 +66,20 @@ def machine_bounds(prog: ir.Program) -> dict:
                 break
         out[b.name] = most
     return out
+
+
+def window_bound(prog: ir.Program) -> int | None:
+    """The longest window of any suppression or inhibition node (its ticks, at least 1), or None
+    when one has no bound: the one array of window counters, decremented for every node in every
+    tick its target is evaluated, then takes the narrowest type that holds it (walk: 38 windows
+    of 1 tick in 8 bits instead of 32)."""
+    most = 1
+    sinks = list(prog.in_sinks.values()) + list(prog.out_sinks.values()) + list(prog.act_sinks) + \
+        list(prog.mod_sinks)
+    for sink in sinks:
+        for n in sink.nodes:
+            d = duration_bound(n.ticks)
+            if d is None:
+                return None
+            most = max(most, d)
+    return most

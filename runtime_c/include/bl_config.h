@@ -29,6 +29,19 @@
 #endif
 #endif
 
+/* BL_ASSUME(c) tells the compiler that c holds (generated code states what it has proved:
+ * the instance number of a replicated behavior is below its count), so that it may drop tests
+ * that c decides (an index's bounds check in a table lookup). Where there is no way to say it,
+ * it says nothing. */
+#ifndef BL_ASSUME
+#if defined(__clang__) || (defined(__GNUC__) && !defined(__TINYC__) && \
+                           (__GNUC__ > 4 || (__GNUC__ == 4 && __GNUC_MINOR__ >= 5)))
+#define BL_ASSUME(c) do { if (!(c)) __builtin_unreachable(); } while (0)
+#else
+#define BL_ASSUME(c) ((void)0)
+#endif
+#endif
+
 /* BL_UNROLL 1 compiles the instances of a replicated behavior one by one in each tick's
  * step 2, instead of one loop over them: faster (constant addresses, no tables), larger. A
  * loop whose step runs several behaviors (instance k of each) is written out whatever

@@ -65,6 +65,7 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, con
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    BL_ASSUME(index < 6u);
     (void)in;
     self->m_state = st;
     self->m_time = 0u;
@@ -85,6 +86,7 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
 {
     const legs_params *prm = &s->params;
     (void)s; (void)self; (void)prm; (void)index;
+    BL_ASSUME(index < 6u);
     (void)in;
     self->s_beta = 0;
     self->s_pass = 0;
@@ -316,7 +318,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[0] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[0] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[0] != 0u) {
             s->win[0]--;
             BL_EVENT(BL_TRACE_WINDOW, 0, s->win[0], 0);
@@ -336,7 +338,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[1] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[1] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[1] != 0u) {
             s->win[1]--;
             BL_EVENT(BL_TRACE_WINDOW, 1, s->win[1], 0);
@@ -356,7 +358,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[2] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[2] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[2] != 0u) {
             s->win[2]--;
             BL_EVENT(BL_TRACE_WINDOW, 2, s->win[2], 0);
@@ -376,7 +378,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[3] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[3] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[3] != 0u) {
             s->win[3]--;
             BL_EVENT(BL_TRACE_WINDOW, 3, s->win[3], 0);
@@ -396,7 +398,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[4] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[4] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[4] != 0u) {
             s->win[4]--;
             BL_EVENT(BL_TRACE_WINDOW, 4, s->win[4], 0);
@@ -416,7 +418,7 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[5] = bl_at_least1(UINT32_C(5));
+        if (s->b_Avg.s_corr) s->win[5] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[5] != 0u) {
             s->win[5]--;
             BL_EVENT(BL_TRACE_WINDOW, 5, s->win[5], 0);

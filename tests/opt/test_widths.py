@@ -56,3 +56,26 @@ def test_timer_and_machine_bounds(compiled):
         ("T", "idle"): 1,           # never started
     }
     assert plan.mtime_most == {"M": 300, "N": None}   # after 2 s = 200 ticks, after 300 ticks
+
+
+WINDOWS = """
+program win at 100 hz;
+sensor go: bool;
+param wide: u16 = 400;
+param huge: u32 = 100000;
+behavior S { in go: bool; out o: i16; always { if go { send o(1); } } }
+behavior R { in a: i16; in b: i16; out x: i16; always { send x(a + b); } }
+wire go -> S.go;
+wire S.o -> R.a, R.b;
+suppress R.a with S.o for 3 ticks;
+inhibit R.b by S.o for %s;
+"""
+
+
+def test_window_bound(compiled):
+    """The window counters take the longest window: in ticks, ms, or a parameter's range; one
+    without a bound keeps 32 bits."""
+    assert build_plan(compiled(WINDOWS % "2 ticks")).win_most == 3
+    assert build_plan(compiled(WINDOWS % "300 ms")).win_most == 30
+    assert build_plan(compiled(WINDOWS % "wide ticks")).win_most == 65535
+    assert build_plan(compiled(WINDOWS % "huge ticks")).win_most is None
