@@ -530,6 +530,8 @@ class Emitter:
                 types.append({"kind": "array", "c": self.ctype(t),
                               "elem": self.ctype(t.elem), "n": t.n})
         params = [(self.decl(t, n), self.value(t, v), n) for n, t, v, _s in p.params]
+        # the same values as one constant initializer, for BL_PARAMS_FIXED (prog.c.j2)
+        params_fixed = "{" + (", ".join(self.init(t, v) for _n, t, v, _s in p.params) or "0") + "}"
         sensors = [self.decl(t, n) for n, t, _s in p.sensors]
         actuators = [self.decl(t, n) for n, t, *_ in p.actuators]
         act_init = [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]
@@ -575,7 +577,7 @@ class Emitter:
         return {
             "P": P, "src": self.src, "header": header_name, "hz": p.hz,
             "guard": f"BLC_{P.upper()}_H",
-            "types": types, "params": params, "sensors": sensors or ["uint8_t unused_;"],
+            "types": types, "params": params, "params_fixed": params_fixed, "sensors": sensors or ["uint8_t unused_;"],
             "actuators": actuators or ["uint8_t unused_;"], "consts": consts,
             "modules": modules, "insts": insts, "groups": groups, "state": state, "functions": functions,
             "runs": runs, "inits": inits, "mod_inits": mod_inits,
@@ -729,7 +731,7 @@ class Emitter:
 
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)s; (void)self; (void)prm; (void)index;"]
         if b.replicated:     # called for its instances alone: an index's bounds check can go
             body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
@@ -790,7 +792,7 @@ class Emitter:
 
     def enter_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)s; (void)self; (void)prm; (void)index;"]
         if b.replicated:     # called for its instances alone: an index's bounds check can go
             body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
@@ -1319,7 +1321,7 @@ class Emitter:
     def tick_body(self) -> list[str]:
         P, p = self.P, self.p
         ids = {id(s): k for k, s in enumerate(self.sink_ids())}
-        L = [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+        L = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;",
              "    /* 1. latch the sensors */"]
         if p.delayed_sensors:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);",
@@ -1342,7 +1344,7 @@ class Emitter:
                 else:
                     parts.append(f"{inst.behavior}[{inst.index}..{seg[-1][j].index}]")
             name = f"{P}_step{k}_" + "_".join(x.behavior for x in seg[0])
-            body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;", "    (void)in;"]
+            body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;", "    (void)in;"]
             body += self.instances_code(seg, ids, self.plan.written_out[k])
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in)",
@@ -1368,7 +1370,7 @@ class Emitter:
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in, {P}_actuators *out)",
                                   "title": "step 3, the actuators: arbitration and nodes",
-                                  "body": [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+                                  "body": [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;",
                                            "    (void)in;"] + act})
             L.append(f"    {name}(s, in, out);")
         else:

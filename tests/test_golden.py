@@ -75,7 +75,7 @@ def test_golden_c_compiles_strictly(cc, tmp_path, monkeypatch):
         d.mkdir()
         (d / f"{prog.name}.c").write_text(c)
         (d / f"{prog.name}.h").write_text(h)
-        for extra in ([], ["-DBL_TRACE"]):
+        for extra in ([], ["-DBL_TRACE"], ["-DBL_PARAMS_FIXED"], ["-DBL_PARAMS_FIXED", "-DBL_TRACE"]):
             r = subprocess.run([cc, *STRICT, *extra, "-I", str(ROOT / "runtime_c" / "include"),
                                 "-c", str(d / f"{prog.name}.c"), "-o", str(d / "x.o")],
                                capture_output=True, text=True)

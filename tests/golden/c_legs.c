@@ -11,6 +11,23 @@
 #define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(got), (void)(who), (void)(v))
 #endif
 
+/* The parameters the rules read: the state's, which P_params_of changes between ticks; or, built
+ * with BL_PARAMS_FIXED (the on-board firmware, where no frame sets them), constants fixed when the
+ * program is built: the defaults, or BL_PARAMS_FIXED_INIT's values (a parameter file's,
+ * tools/build_target.py --params), so that the C compiler folds every read of one (a constant
+ * shift, compare or multiply; none of them in RAM). The state's copy is then not read by the
+ * rules: P_params_default still gives the defaults, and the firmware writes a parameter
+ * file's values into it too (avr.c), so that it says what the rules read. */
+#ifdef BL_PARAMS_FIXED
+#ifndef BL_PARAMS_FIXED_INIT
+#define BL_PARAMS_FIXED_INIT {300, INT32_C(200)}
+#endif
+static const legs_params legs_params_fixed = BL_PARAMS_FIXED_INIT;
+#define BL_PRM(s) ((void)(s), &legs_params_fixed)
+#else
+#define BL_PRM(s) (&(s)->params)
+#endif
+
 static const uint8_t legs_Leg_token_t0[6] = {3, 0, 1, 4, 5, 2};
 
 /* fn clampi (tests/golden/c_legs.bl:12) */
@@ -63,7 +80,7 @@ static void legs_m_Bal_init(legs_state *s)
 /* behavior Leg: entering a state of its machine */
 static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, const legs_sensors *in, uint8_t st)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)s; (void)self; (void)prm; (void)index;
     BL_ASSUME(index < 6u);
     (void)in;
@@ -84,7 +101,7 @@ static void legs_b_Leg_enter(legs_state *s, legs_b_Leg *self, uint8_t index, con
 /* behavior Leg (tests/golden/c_legs.bl:18): its rules, in source order */
 static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t index, const legs_sensors *in)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)s; (void)self; (void)prm; (void)index;
     BL_ASSUME(index < 6u);
     (void)in;
@@ -139,7 +156,7 @@ static BL_NOINLINE void legs_b_Leg_run(legs_state *s, legs_b_Leg *self, uint8_t 
 /* behavior Avg (tests/golden/c_legs.bl:40): its rules, in source order */
 static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index, const legs_sensors *in)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)s; (void)self; (void)prm; (void)index;
     (void)in;
     self->s_corr = 0;
@@ -220,7 +237,7 @@ void legs_set_trace(legs_state *s, bl_trace_fn fn, void *user)
 /* step 2, Leg[0..5]: deliver inputs, run rules, apply output nodes */
 static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)prm;
     (void)in;
 #if BL_UNROLL
@@ -281,7 +298,7 @@ static BL_NOINLINE void legs_step0_Leg(legs_state *s, const legs_sensors *in)
 /* step 2, Avg: deliver inputs, run rules, apply output nodes */
 static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)prm;
     (void)in;
     { /* Avg (tests/golden/c_legs.bl:40) */
@@ -298,7 +315,7 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
 /* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
 void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
 {
-    const legs_params *prm = &s->params;
+    const legs_params *prm = BL_PRM(s);
     (void)prm;
     /* 1. latch the sensors */
     (void)in; /* read where they are: *in is the same all tick */

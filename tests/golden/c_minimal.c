@@ -11,6 +11,23 @@
 #define BL_DELIVERED(id, got, who, v) ((void)(id), (void)(got), (void)(who), (void)(v))
 #endif
 
+/* The parameters the rules read: the state's, which P_params_of changes between ticks; or, built
+ * with BL_PARAMS_FIXED (the on-board firmware, where no frame sets them), constants fixed when the
+ * program is built: the defaults, or BL_PARAMS_FIXED_INIT's values (a parameter file's,
+ * tools/build_target.py --params), so that the C compiler folds every read of one (a constant
+ * shift, compare or multiply; none of them in RAM). The state's copy is then not read by the
+ * rules: P_params_default still gives the defaults, and the firmware writes a parameter
+ * file's values into it too (avr.c), so that it says what the rules read. */
+#ifdef BL_PARAMS_FIXED
+#ifndef BL_PARAMS_FIXED_INIT
+#define BL_PARAMS_FIXED_INIT {0}
+#endif
+static const minimal_params minimal_params_fixed = BL_PARAMS_FIXED_INIT;
+#define BL_PRM(s) ((void)(s), &minimal_params_fixed)
+#else
+#define BL_PRM(s) (&(s)->params)
+#endif
+
 
 static void minimal_b_Blink_init(minimal_b_Blink *self)
 {
@@ -25,7 +42,7 @@ static void minimal_b_Blink_init(minimal_b_Blink *self)
 /* behavior Blink (tests/golden/c_minimal.bl:7): its rules, in source order */
 static void minimal_b_Blink_run(minimal_state *s, minimal_b_Blink *self, uint8_t index, const minimal_sensors *in)
 {
-    const minimal_params *prm = &s->params;
+    const minimal_params *prm = BL_PRM(s);
     (void)s; (void)self; (void)prm; (void)index;
     (void)in;
     self->s_light = 0;
@@ -95,7 +112,7 @@ void minimal_set_trace(minimal_state *s, bl_trace_fn fn, void *user)
 /* step 2, Blink: deliver inputs, run rules, apply output nodes */
 static BL_NOINLINE void minimal_step0_Blink(minimal_state *s, const minimal_sensors *in)
 {
-    const minimal_params *prm = &s->params;
+    const minimal_params *prm = BL_PRM(s);
     (void)prm;
     (void)in;
     { /* Blink (tests/golden/c_minimal.bl:7) */
@@ -108,7 +125,7 @@ static BL_NOINLINE void minimal_step0_Blink(minimal_state *s, const minimal_sens
 /* One tick; the order of its steps is the language's (docs/language.md, "A tick"). */
 void minimal_tick(minimal_state *s, const minimal_sensors *in, minimal_actuators *out)
 {
-    const minimal_params *prm = &s->params;
+    const minimal_params *prm = BL_PRM(s);
     (void)prm;
     /* 1. latch the sensors */
     (void)in; /* read where they are: *in is the same all tick */
