@@ -1068,10 +1068,14 @@ class Emitter:
             nid = self.slot(n.id)
             L.append(f"{ind}    /* {n.kind} by {self.label(n.control.text())}"
                      f"{' delayed' if n.delayed else ''} ({self.where(n.span)}) */")
-            L.append(f"{ind}    if ({sent}) s->win[{nid}] = ({self.win_ctype()})bl_at_least1({ticks});")
-            L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
-            L.append(f"{ind}        s->win[{nid}]--;")
-            L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")
+            if n.id in self.plan.one_tick:   # open in the tick it is sent alone (widths.py)
+                L.append(f"{ind}    if ({sent}) {{ /* for one tick: no counter */")
+                L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, 0, 0);")
+            else:
+                L.append(f"{ind}    if ({sent}) s->win[{nid}] = ({self.win_ctype()})bl_at_least1({ticks});")
+                L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
+                L.append(f"{ind}        s->win[{nid}]--;")
+                L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")
             if n.kind == "suppress":
                 L += [f"{ind}        got = (uint8_t)({sent});",
                       f"{ind}        if (got) {{ val = {v}; who = BL_TRACE_NODE + {nid}; }}"]

@@ -35,6 +35,7 @@ class Plan:
         self.timer_most = widths.timer_bounds(prog)
         self.mtime_most = widths.machine_bounds(prog)
         self.win_most = widths.window_bound(prog)
+        self.one_tick = widths.one_tick_windows(prog)
         # functions.py: reachable in both forms, inlined only when optimising
         self.reachable = functions.reachable(prog)
         self.inline = functions.inlined(prog) & self.reachable if optimise else frozenset()

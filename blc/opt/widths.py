@@ -83,3 +83,20 @@ def window_bound(prog: ir.Program) -> int | None:
                 return None
             most = max(most, d)
     return most
+
+
+def one_tick_windows(prog: ir.Program) -> frozenset:
+    """The ids of the nodes whose window is always one tick (a duration of at most 1: `for 1
+    ticks`, `for 10 ms` at 100 Hz). Such a window opens in the tick its controller sends and
+    closes at the end of that same tick (its counter is set, then counted down, in the one place
+    its target is evaluated), so it is open exactly when the controller sent this tick: the
+    emitter tests that and keeps no counter (walk: 38 nodes of 38)."""
+    out = set()
+    sinks = list(prog.in_sinks.values()) + list(prog.out_sinks.values()) + list(prog.act_sinks) + \
+        list(prog.mod_sinks)
+    for sink in sinks:
+        for n in sink.nodes:
+            d = duration_bound(n.ticks)
+            if d is not None and d <= 1:
+                out.add(n.id)
+    return frozenset(out)

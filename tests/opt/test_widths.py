@@ -79,3 +79,20 @@ def test_window_bound(compiled):
     assert build_plan(compiled(WINDOWS % "300 ms")).win_most == 30
     assert build_plan(compiled(WINDOWS % "wide ticks")).win_most == 65535
     assert build_plan(compiled(WINDOWS % "huge ticks")).win_most is None
+
+
+def test_one_tick_windows(compiled):
+    """A window of at most one tick keeps no counter: open exactly in the tick its controller
+    sends (`for 1 ticks`, `for 10 ms` at 100 Hz, a zero); a longer one, or a parameter's, keeps it."""
+    from blc.opt.widths import one_tick_windows
+
+    def nodes(d):
+        prog = compiled(WINDOWS % d)
+        ids = {n.kind: n.id for s in list(prog.in_sinks.values()) for n in s.nodes}
+        return ids, one_tick_windows(prog)
+    for d in ("1 ticks", "10 ms", "0 ticks"):
+        ids, one = nodes(d)
+        assert ids["inhibit"] in one and ids["suppress"] not in one     # the suppressor's is 3 ticks
+    for d in ("2 ticks", "wide ticks", "11 ms"):
+        ids, one = nodes(d)
+        assert ids["inhibit"] not in one
