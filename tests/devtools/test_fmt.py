@@ -43,11 +43,17 @@ def test_idempotent(path):
 
 @pytest.mark.parametrize("path", FILES, ids=IDS)
 def test_program_unchanged(path, tmp_path):
+    if not parses(path):
+        pytest.skip("a syntax-error fixture: nothing to format")
+    src = path.read_text()
+    out = fmt.format_text(src, str(path))
+    if out == src:
+        return      # already in the layout (tests/devtools/test_fmt_repo.py): the same text
     before, _rep = compile_ir(str(path))
     if before is None:
         pytest.skip("does not compile on its own")
     copy = tmp_path / path.name
-    copy.write_text(fmt.format_text(path.read_text(), str(path)))
+    copy.write_text(out)
     after, rep = compile_ir(str(copy), [str(path.parent)])
     assert after is not None, rep.render()
     assert dump(after) == dump(before)
