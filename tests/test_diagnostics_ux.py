@@ -124,3 +124,27 @@ def test_a_refused_wire_does_not_cascade_into_unwired_ports(case, hidden, monkey
                                              if "~ERROR" not in line))
     _prog, rep = compile_ir(str(tmp_path / "cut.bl"))
     assert [d.code for d in rep.diags] == [hidden]
+
+
+def _after_blocks():
+    """{mistake: the text under its "After:"} of docs/diagnostics-before-after.md."""
+    doc = (ROOT / "docs" / "diagnostics-before-after.md").read_text()
+    blocks = {}
+    for section in doc.split("\n## ")[1:]:
+        name = section.split("\n", 1)[0].strip()
+        tail = section.split("\nAfter:\n\n```text\n", 1)[1]
+        blocks[name] = tail.split("\n```", 1)[0]
+    return blocks
+
+
+def test_the_before_after_note_shows_what_blc_prints_today(monkeypatch, capsys):
+    from blc.cli import main
+    blocks = _after_blocks()
+    assert sorted(blocks) == sorted(p.stem for p in GOLDEN.glob("mistake*.bl"))
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setenv("NO_COLOR", "1")
+    for name, want in sorted(blocks.items()):
+        rc = main(["--check", f"tests/golden/{name}.bl"])
+        got = capsys.readouterr().err.rstrip("\n") + f"\n(exit {rc})"
+        assert got == want, f"{name}: refresh docs/diagnostics-before-after.md " \
+                            "(tools/diagnostics_before_after.py)"
