@@ -73,10 +73,13 @@ class Client:
                 self.p.kill()
 
 
-@pytest.fixture
-def client(tmp_path):
+@pytest.fixture(scope="module")
+def client(tmp_path_factory):
+    # one server for the file, as an editor keeps one: each test opens its own documents (its
+    # own tmp_path), and waits only for messages about them
     c = Client()
-    c.request("initialize", {"processId": None, "rootUri": tmp_path.as_uri(), "capabilities": {}})
+    root = tmp_path_factory.mktemp("lsp-root")
+    c.request("initialize", {"processId": None, "rootUri": root.as_uri(), "capabilities": {}})
     c.send("initialized", {}, notify=True)
     yield c
     c.close()
@@ -100,7 +103,8 @@ def test_diagnostic_then_fixed(client, tmp_path):
     client.send("textDocument/didChange", {"textDocument": {"uri": uri, "version": 2},
                                            "contentChanges": [{"text": SRC.replace(" + q", "")}]},
                 notify=True)
-    m = client.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics")
+    m = client.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics"
+                    and m["params"]["uri"] == uri)
     assert m["params"]["diagnostics"] == []
 
 
@@ -173,7 +177,8 @@ def test_completion_offers_what_is_in_scope(client, tmp_path):
     enum = SRC.replace("Mode.Idle", "Mode.")
     client.send("textDocument/didChange", {"textDocument": {"uri": uri, "version": 2},
                                            "contentChanges": [{"text": enum}]}, notify=True)
-    client.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics")
+    client.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics"
+                and m["params"]["uri"] == uri)
     assert labels(7, 23) == {"Idle": "member", "Run": "member"}
 
 
