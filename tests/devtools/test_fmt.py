@@ -10,7 +10,7 @@ from blc.cli import main
 from blc.driver import compile_ir
 from blc.ir import dump
 
-from .conftest import GOLDEN, PROGRAMS, ROOT
+from .conftest import GOLDEN, PROGRAMS, ROOT, formatted
 
 SKIP_DIRS = {".venv", "build", "out", ".git", "node_modules"}
 
@@ -23,7 +23,7 @@ def repo_bl_files():
 
 def parses(path):
     try:
-        fmt.format_text(path.read_text(), str(path))
+        formatted(path.read_text(), str(path))
         return True
     except fmt.FormatError:
         return False
@@ -37,8 +37,8 @@ IDS = [str(p.relative_to(ROOT)) for p in FILES]
 def test_idempotent(path):
     if not parses(path):
         pytest.skip("a syntax-error fixture: nothing to format")
-    once = fmt.format_text(path.read_text(), str(path))
-    assert fmt.format_text(once, str(path)) == once
+    once = formatted(path.read_text(), str(path))
+    assert formatted(once, str(path)) == once
 
 
 @pytest.mark.parametrize("path", FILES, ids=IDS)
@@ -46,7 +46,7 @@ def test_program_unchanged(path, tmp_path):
     if not parses(path):
         pytest.skip("a syntax-error fixture: nothing to format")
     src = path.read_text()
-    out = fmt.format_text(src, str(path))
+    out = formatted(src, str(path))
     if out == src:
         return      # already in the layout (tests/devtools/test_fmt_repo.py): the same text
     before, _rep = compile_ir(str(path))
@@ -103,7 +103,7 @@ def test_repository_is_formatted():
     # the programs people read and copy; tests/ is left alone (goldens hold line:col)
     files = sorted(p for d in ("controllers", "stdlib_bl") for p in pathlib.Path(ROOT, d).rglob("*.bl"))
     bad = [str(p.relative_to(ROOT)) for p in files
-           if fmt.format_text(p.read_text(), str(p)) != p.read_text()]
+           if formatted(p.read_text(), str(p)) != p.read_text()]
     assert not bad, "run `blc fmt " + " ".join(bad) + "`"
 
 

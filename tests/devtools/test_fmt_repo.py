@@ -7,6 +7,8 @@ import pytest
 
 from blc.fmt import FormatError, format_text
 
+from .conftest import formatted
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent.parent
 # fixtures that exist to be formatted (their formatted form is a golden beside them)
 UNFORMATTED = {"tests/devtools/programs/messy.bl"}
@@ -43,7 +45,7 @@ def _unformatted(items):
     bad = []
     for where, text in items:
         try:
-            if format_text(text) != text:
+            if formatted(text) != text:
                 bad.append(where)
         except FormatError:     # does not parse (a fragment, a syntax-error case)
             pass
