@@ -9,7 +9,8 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from blc.binding import Controller, compile_to_library  # noqa: E402
+from blc.binding import Controller  # noqa: E402
+from build_cache import compiled  # noqa: E402
 
 PROGRAMS = pathlib.Path(__file__).resolve().parent / "programs"
 
@@ -17,14 +18,13 @@ _built = {}
 
 
 @pytest.fixture(scope="session")
-def build(tmp_path_factory):
+def build():
     """build(name, cc='gcc') -> a fresh Controller of tests/run/programs/NAME.bl (built once)."""
     def get(name, cc="gcc"):
         key = (name, cc)
         if key not in _built:
-            d = tmp_path_factory.mktemp(f"{name}-{cc}")
             try:
-                lib, man, _c = compile_to_library(str(PROGRAMS / f"{name}.bl"), str(d), cc=cc)
+                lib, man, _c = compiled(PROGRAMS / f"{name}.bl", cc=cc)
                 _built[key] = (lib, man)
             except Exception as e:  # remember the failure: every test of the program reports it
                 _built[key] = e

@@ -4,7 +4,8 @@ import shutil
 
 import pytest
 
-from blc.binding import Controller, compile_to_library
+from blc.binding import Controller
+from build_cache import compiled
 
 from .conftest import PROGRAMS
 
@@ -42,12 +43,12 @@ def trace(lib, man, seed, n=300):
 
 
 @pytest.mark.parametrize("prog", PROGS)
-def test_identical_traces(prog, tmp_path):
+def test_identical_traces(prog):
     traces = {}
     for cc in COMPILERS:
         if shutil.which(cc) is None:
             continue
-        lib, man, _ = compile_to_library(str(PROGRAMS / f"{prog}.bl"), str(tmp_path / cc), cc=cc)
+        lib, man, _ = compiled(PROGRAMS / f"{prog}.bl", cc=cc)
         traces[cc] = trace(lib, man, seed=2024)
     missing = [cc for cc in COMPILERS if cc not in traces]
     if len(traces) < 2:

@@ -7,15 +7,15 @@ import random
 
 import pytest
 
-from blc.binding import TRACE_FN, Controller, compile_to_library
+from blc.binding import TRACE_FN, Controller
+from build_cache import compiled
 
 from .conftest import PROGRAMS, ROOT
 from .test_compilers import random_sensors
 
 
-def run(path, tmp, plain, seed, n, cflags=("-DBL_TRACE",), params=None):
-    lib, man, c_path = compile_to_library(str(path), str(tmp / ("plain" if plain else "opt")),
-                                          cflags=cflags, plain=plain)
+def run(path, plain, seed, n, cflags=("-DBL_TRACE",), params=None):
+    lib, man, c_path = compiled(path, cflags=cflags, plain=plain)   # one build a run
     c = Controller(lib, man)
     events = []
     if "-DBL_TRACE" in cflags:
@@ -36,21 +36,21 @@ def run(path, tmp, plain, seed, n, cflags=("-DBL_TRACE",), params=None):
     return outs, events, open(c_path).read()
 
 
-def same(path, tmp, seed=11, n=400, params=None):
-    ref = run(path, tmp, True, seed, n, params=params)
-    got = run(path, tmp, False, seed, n, params=params)
+def same(path, seed=11, n=400, params=None):
+    ref = run(path, True, seed, n, params=params)
+    got = run(path, False, seed, n, params=params)
     for t, (x, y) in enumerate(zip(ref[0], got[0])):
         assert x == y, (t, x, y)
     assert len(ref[1]) == len(got[1])
     for x, y in zip(ref[1], got[1]):
         assert x == y, (x, y)
     for flags in ((), ("-DBL_UNROLL=1",)):
-        assert run(path, tmp / "nt", False, seed, n, cflags=flags, params=params)[0] == ref[0]
+        assert run(path, False, seed, n, cflags=flags, params=params)[0] == ref[0]
     return ref[2], got[2]
 
 
-def test_direct_program_ticks_as_the_reference(tmp_path):
-    same(PROGRAMS / "direct.bl", tmp_path, n=1500)
+def test_direct_program_ticks_as_the_reference():
+    same(PROGRAMS / "direct.bl", n=1500)
 
 
 def test_what_is_read_in_place():
@@ -171,11 +171,11 @@ def test_inputs_every_instance_gets_alike_are_delivered_once():
 
 
 @pytest.mark.parametrize("prog", sorted(p.stem for p in PROGRAMS.glob("*.bl")))
-def test_programs_tick_as_the_reference(prog, tmp_path):
-    same(PROGRAMS / f"{prog}.bl", tmp_path, n=300)
+def test_programs_tick_as_the_reference(prog):
+    same(PROGRAMS / f"{prog}.bl", n=300)
 
 
 @pytest.mark.parametrize("prog", ["walk", "tripod", "stand"])
-def test_controllers_tick_as_the_reference(prog, tmp_path):
+def test_controllers_tick_as_the_reference(prog):
     params = {"mg_only": [False, False, True]} if prog == "walk" else None
-    same(ROOT / "controllers" / f"{prog}.bl", tmp_path, n=600, params=params)
+    same(ROOT / "controllers" / f"{prog}.bl", n=600, params=params)
