@@ -149,7 +149,7 @@ def test_blc_host_reads_the_file_as_python_does(typed, typed_host, tmp_path):
 
 @pytest.mark.parametrize("text,msg", BAD + [("gain = 1\ngain = 2", "set twice")],
                          ids=[b[0].split("\n")[0] for b in BAD] + ["twice"])
-def test_blc_host_refuses_what_python_refuses(typed_host, tmp_path, text, msg):
+def test_blc_host_refuses_what_python_refuses(typed, typed_host, tmp_path, text, msg):
     f = tmp_path / "bad.toml"
     f.write_text(text + "\n")
     p = subprocess.run([typed_host, "--params", str(f), "--show-params"], capture_output=True, text=True)
@@ -158,5 +158,4 @@ def test_blc_host_refuses_what_python_refuses(typed_host, tmp_path, text, msg):
     assert "\n" not in err and err.startswith(f"error: {f}:"), err
     if "twice" not in msg:
         with pytest.raises(pm.ParamsError):
-            pm.parse(text + "\n", json.loads(subprocess.run(_blc() + [TYPED, "--emit", "manifest"],
-                                                           capture_output=True, text=True).stdout))
+            pm.parse(text + "\n", typed)
