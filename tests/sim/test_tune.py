@@ -31,8 +31,10 @@ def test_a_tiny_search_writes_a_parameter_file(tmp_path):
     space = tmp_path / "space.toml"
     space.write_text("[step_len]\nlow = 250\nhigh = 450\nstep = 10\n\n[lift_rate]\nlow = 10\nhigh = 20\n")
     out = tmp_path / "best.toml"
+    # the fork pool: no Ray to start for nine 1 s episodes (that Ray and the pool give the same
+    # figures is tests/sim/test_engine.py's)
     p = _tune("--space", str(space), "--trials", "3", "--batch", "3", "--duration", "1.0", "--seeds", "0",
-              "--held-out", "7", "--workers", "2", "--out", str(out))
+              "--held-out", "7", "--workers", "2", "--engine", "pool", "--out", str(out))
     assert p.returncode == 0, p.stderr[-3000:]
     s = json.loads((tmp_path / "best.json").read_text())
     assert s["episodes"] == 3 * 3 * 1 and s["defaults"] == {"step_len": 350, "lift_rate": 14}
