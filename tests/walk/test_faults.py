@@ -53,8 +53,8 @@ def test_contact_thresholds_scale_with_a_payload_not_on_the_bare_robot(walk):
     """LoadScale (faults.bl): the touchdown and lift-off thresholds follow the load the legs carry. With
     1 kg on the body the legs' force readings add up to some 1050..1300 counts (the bare robot's 520..760),
     and the thresholds rise by a third or more; the bare robot keeps the thresholds it was tuned with
-    nearly all the time. Without the scaling the 0.5 kg robot walked 31% faster than the bare one
-    (tools/walk_faults.py, link paper, seeds 0-3: 3.53 against 2.70 cm/s)."""
+    nearly all the time. Without the scaling the 0.5 kg robot walked 20% faster than the bare one, 15%
+    with it (tools/walk_faults.py, link paper, seeds 0-19: 3.36 / 3.24 cm/s against 2.81 / 2.82)."""
     bare = linked(walk, 6.0, seed=0, lights=("load_scale",))["load_scale"].ravel()
     heavy = linked(walk, 6.0, seed=0, fault="payload=1", lights=("load_scale",))["load_scale"].ravel()
     assert np.mean(bare[200:] == 256) > 0.9, f"bare robot: scale {np.percentile(bare[200:], [10, 50, 90])}"
