@@ -278,7 +278,6 @@ def test_the_climbing_mode_lasts_while_the_rear_legs_are_below_the_step(walk):
     assert r["pos"][:, 0].max() > 0.50                  # the body centre 20 cm past the step's edge
 
 
-@pytest.mark.xfail(strict=True, reason="on the fitted robot of issue 11 (140 deg/s servos, deadband, force read from the servo current): in 18 s the middle hips never get over the step's edge (the robot is slower); issue 12")
 def test_the_yaw_balance_works_at_half_gain_at_a_step(walk):
     """3.2, 5 (an extension): the yaw balance weighs the advance of the legs on the ground, but at a
     step's face and half way up it legs stand on two levels, some pressed against the face (its
