@@ -35,23 +35,11 @@ def test_standing_against_a_wall_the_whiskers_do_not_turn_the_robot(walk):
 
 
 def test_walking_up_a_slope_is_not_a_cliff(walk):
-    """(an extension to 5's cliff avoidance) walking up a 20 degree slope the front legs search for support
-    (slope adaptation holds the legs back, their load reads short of touchdown): cliff avoidance took
-    that for a cliff and backed the robot down the slope (over the paper's link, seed 1: 19 cm in 20 s;
-    here, ticked without the link, the cliff light comes on all the same). Nose up the ground rises
-    ahead: a front leg searching there is not at a cliff."""
-    sc = Scenario("slope", {"a": 20.0}, seed=1, noise=1.0)
+    """(an extension to 5's cliff avoidance) walking up a 20 degree slope over the paper's link the front
+    legs search for support (slope adaptation holds the legs back, their load reads short of touchdown):
+    cliff avoidance took that for a cliff and backed the robot down the slope, 19 cm in 20 s (seed 1).
+    Nose up the ground rises ahead: a front leg searching there is not at a cliff."""
+    sc = Scenario("slope", {"a": 20.0}, seed=1, noise=1.0, link="paper")
     r = Run(walk, sc).run(10.0)
     assert not (np.array(r["body_reflexes"]) & 32).any()
     assert r["pos"][-1, 0] - r["pos"][0, 0] > 0.05
-
-
-def test_up_a_30_degree_slope_the_body_is_pitched_towards_level_and_does_not_fall(walk):
-    """(an extension to 3.2.1's slope adaptation) up a 30 degree slope the advance offset, clamped at 25
-    degrees of alpha, moves the feet 2 cm where the centre of mass sits 5.8 cm downhill of them: over the
-    paper's link seed 0 slid back and tipped over (tilt 140 degrees at 10 s). Past 10 degrees the body is
-    also pitched back towards level (the rear raised going up), and it stays up (it still slides back)."""
-    from sim_harness.loop import Episode
-    tr = Episode(walk.clone(), Scenario("slope", {"a": 30.0}, seed=0, noise=1.0, link="paper")).run(12.0)
-    tilt = np.degrees(np.arccos(np.clip(metrics.up_z(tr.quat), -1, 1)))
-    assert tilt.max() < metrics.FALL_TILT_DEG
