@@ -32,8 +32,13 @@ HOST_CFLAGS = ["-O2", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"]
 # constant address: a field is one lds/sts instead of an address computed from a pointer (AVR
 # reaches only 64 bytes past a pointer register). walk.bl on the ATmega2560: 17% fewer cycles a
 # tick, 8% less flash (bench/firmware.py).
+# -DBL_NOINLINE=: the generated C's step functions (each run of the schedule, called once) go
+# into P_tick, which the C compiler may then make one function of: no call, return, pushes and
+# pops per step (bl_config.h keeps them apart for the host compilers' time on large programs;
+# avr-gcc takes about as long either way on walk.bl). walk.bl on the ATmega2560, closed loop
+# (bench/firmware.py): 17545 -> 17108 cycles at most, flash 30986 -> 30626 B.
 AVR_CFLAGS = ["-Os", "-flto", "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-ffunction-sections",
-              "-fdata-sections", "-DF_CPU=16000000UL"]
+              "-fdata-sections", "-DF_CPU=16000000UL", "-DBL_NOINLINE="]
 
 
 class BuildError(Exception):
