@@ -548,7 +548,7 @@ class Emitter:
         if nm:
             state += [f"uint8_t mod_active[{nm}];", f"uint8_t mod_on[{nm}];",
                       f"uint8_t mod_off[{nm}];"]
-        if p.node_count:
+        if self.counted_windows():
             state.append(f"{self.win_ctype()} win[{p.node_count}];")
         if p.delayed_sensors:
             state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
@@ -623,6 +623,11 @@ class Emitter:
     def timer_ctype(self, b: ir.Behavior, timer: str) -> str:
         """A timer's count of ticks left: the narrowest that holds every start (widths.py)."""
         return self.counter_ctype(self.plan.timer_most[(b.name, timer)])
+
+    def counted_windows(self) -> bool:
+        """Whether some node's window needs its counter (a one-tick window has none: widths.py);
+        with none, the state has no window counters at all (walk.bl: 38 bytes of RAM)."""
+        return self.p.node_count > len(self.plan.one_tick)
 
     def win_ctype(self) -> str:
         """The window counters: the narrowest type that holds the longest window (widths.py)."""
@@ -927,7 +932,8 @@ class Emitter:
             for i in self.instances_of(b):
                 body.append(f"    {self.P}_b_{bn}_init(&{self.inst_ref(bn, i)});")
         for node in self.nodes_of_module(m):
-            body.append(f"    s->win[{node.id}] = 0u;")
+            if node.id not in self.plan.one_tick:
+                body.append(f"    s->win[{node.id}] = 0u;")
         if not body:
             body.append("    (void)s;")
         return {"name": m.name, "sig": f"static void {self.P}_m_{m.name}_init({self.P}_state *s)",
@@ -956,7 +962,7 @@ class Emitter:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = 0;"]
         L += [f"    s->out.{n} = {v};" for n, v in
               [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]]
-        if p.node_count:
+        if self.counted_windows():
             L.append(f"    {{ unsigned k; for (k = 0; k < {p.node_count}u; k++) s->win[k] = 0u; }}")
         in_module = set()
         for k, m in enumerate(p.modules):

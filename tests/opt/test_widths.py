@@ -96,3 +96,13 @@ def test_one_tick_windows(compiled):
     for d in ("2 ticks", "wide ticks", "11 ms"):
         ids, one = nodes(d)
         assert ids["inhibit"] not in one
+
+
+def test_no_window_counters_when_every_window_is_one_tick(compiled):
+    """The state keeps window counters only for the windows that need one."""
+    from blc.emit_c import emit
+    one = WINDOWS.replace("for 3 ticks", "for 1 ticks")
+    c, h = emit(compiled(one % "1 ticks"), "win.h", "win.bl")
+    assert "win[" not in c + h
+    c, h = emit(compiled(WINDOWS % "1 ticks"), "win.h", "win.bl")     # the suppressor's 3 ticks
+    assert " win[2];" in h and "s->win[0]" in c and "s->win[1]" not in c
