@@ -530,6 +530,8 @@ class Emitter:
                 types.append({"kind": "array", "c": self.ctype(t),
                               "elem": self.ctype(t.elem), "n": t.n})
         params = [(self.decl(t, n), self.value(t, v), n) for n, t, v, _s in p.params]
+        # the same values as one constant initializer, for BL_PARAMS_FIXED (prog.c.j2)
+        params_fixed = "{" + (", ".join(self.init(t, v) for _n, t, v, _s in p.params) or "0") + "}"
         sensors = [self.decl(t, n) for n, t, _s in p.sensors]
         actuators = [self.decl(t, n) for n, t, *_ in p.actuators]
         act_init = [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]
@@ -546,8 +548,8 @@ class Emitter:
         if nm:
             state += [f"uint8_t mod_active[{nm}];", f"uint8_t mod_on[{nm}];",
                       f"uint8_t mod_off[{nm}];"]
-        if p.node_count:
-            state.append(f"uint32_t win[{p.node_count}];")
+        if self.counted_windows():
+            state.append(f"{self.win_ctype()} win[{p.node_count}];")
         if p.delayed_sensors:
             state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
         for m in p.modules:
@@ -575,7 +577,7 @@ class Emitter:
         return {
             "P": P, "src": self.src, "header": header_name, "hz": p.hz,
             "guard": f"BLC_{P.upper()}_H",
-            "types": types, "params": params, "sensors": sensors or ["uint8_t unused_;"],
+            "types": types, "params": params, "params_fixed": params_fixed, "sensors": sensors or ["uint8_t unused_;"],
             "actuators": actuators or ["uint8_t unused_;"], "consts": consts,
             "modules": modules, "insts": insts, "groups": groups, "state": state, "functions": functions,
             "runs": runs, "inits": inits, "mod_inits": mod_inits,
@@ -621,6 +623,15 @@ class Emitter:
     def timer_ctype(self, b: ir.Behavior, timer: str) -> str:
         """A timer's count of ticks left: the narrowest that holds every start (widths.py)."""
         return self.counter_ctype(self.plan.timer_most[(b.name, timer)])
+
+    def counted_windows(self) -> bool:
+        """Whether some node's window needs its counter (a one-tick window has none: widths.py);
+        with none, the state has no window counters at all (walk.bl: 38 bytes of RAM)."""
+        return self.p.node_count > len(self.plan.one_tick)
+
+    def win_ctype(self) -> str:
+        """The window counters: the narrowest type that holds the longest window (widths.py)."""
+        return self.counter_ctype(self.plan.win_most)
 
     def mtime_ctype(self, b: ir.Behavior) -> str:
         """A machine's ticks in its state, saturating at the longest `after` (widths.py)."""
@@ -725,7 +736,9 @@ class Emitter:
 
     def run_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if b.replicated:     # called for its instances alone: an index's bounds check can go
+            body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
             body.append("    (void)in;")
         # nothing sent yet this tick
@@ -784,7 +797,9 @@ class Emitter:
 
     def enter_fn(self, b: ir.Behavior) -> dict:
         P = self.P
-        body = [f"    const {P}_params *prm = &s->params;", "    (void)s; (void)self; (void)prm; (void)index;"]
+        body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)s; (void)self; (void)prm; (void)index;"]
+        if b.replicated:     # called for its instances alone: an index's bounds check can go
+            body.append(f"    BL_ASSUME(index < {b.count}u);")
         if self.in_param(b):
             body.append("    (void)in;")
         body += ["    self->m_state = st;", "    self->m_time = 0u;",
@@ -917,7 +932,8 @@ class Emitter:
             for i in self.instances_of(b):
                 body.append(f"    {self.P}_b_{bn}_init(&{self.inst_ref(bn, i)});")
         for node in self.nodes_of_module(m):
-            body.append(f"    s->win[{node.id}] = 0u;")
+            if node.id not in self.plan.one_tick:
+                body.append(f"    s->win[{node.id}] = 0u;")
         if not body:
             body.append("    (void)s;")
         return {"name": m.name, "sig": f"static void {self.P}_m_{m.name}_init({self.P}_state *s)",
@@ -946,7 +962,7 @@ class Emitter:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = 0;"]
         L += [f"    s->out.{n} = {v};" for n, v in
               [(n, self.value(t, init)) for n, t, init, *_ in p.actuators]]
-        if p.node_count:
+        if self.counted_windows():
             L.append(f"    {{ unsigned k; for (k = 0; k < {p.node_count}u; k++) s->win[k] = 0u; }}")
         in_module = set()
         for k, m in enumerate(p.modules):
@@ -1058,10 +1074,14 @@ class Emitter:
             nid = self.slot(n.id)
             L.append(f"{ind}    /* {n.kind} by {self.label(n.control.text())}"
                      f"{' delayed' if n.delayed else ''} ({self.where(n.span)}) */")
-            L.append(f"{ind}    if ({sent}) s->win[{nid}] = bl_at_least1({ticks});")
-            L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
-            L.append(f"{ind}        s->win[{nid}]--;")
-            L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")
+            if n.id in self.plan.one_tick:   # open in the tick it is sent alone (widths.py)
+                L.append(f"{ind}    if ({sent}) {{ /* for one tick: no counter */")
+                L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, 0, 0);")
+            else:
+                L.append(f"{ind}    if ({sent}) s->win[{nid}] = ({self.win_ctype()})bl_at_least1({ticks});")
+                L.append(f"{ind}    if (s->win[{nid}] != 0u) {{")
+                L.append(f"{ind}        s->win[{nid}]--;")
+                L.append(f"{ind}        BL_EVENT(BL_TRACE_WINDOW, {nid}, s->win[{nid}], 0);")
             if n.kind == "suppress":
                 L += [f"{ind}        got = (uint8_t)({sent});",
                       f"{ind}        if (got) {{ val = {v}; who = BL_TRACE_NODE + {nid}; }}"]
@@ -1311,7 +1331,7 @@ class Emitter:
     def tick_body(self) -> list[str]:
         P, p = self.P, self.p
         ids = {id(s): k for k, s in enumerate(self.sink_ids())}
-        L = [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+        L = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;",
              "    /* 1. latch the sensors */"]
         if p.delayed_sensors:
             L += ["    s->in_prev = s->in;", "    s->in_prev_ok = (uint8_t)(s->tick != 0u);",
@@ -1334,7 +1354,7 @@ class Emitter:
                 else:
                     parts.append(f"{inst.behavior}[{inst.index}..{seg[-1][j].index}]")
             name = f"{P}_step{k}_" + "_".join(x.behavior for x in seg[0])
-            body = [f"    const {P}_params *prm = &s->params;", "    (void)prm;", "    (void)in;"]
+            body = [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;", "    (void)in;"]
             body += self.instances_code(seg, ids, self.plan.written_out[k])
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in)",
@@ -1360,7 +1380,7 @@ class Emitter:
             self.step_fns.append({"sig": f"static BL_NOINLINE void {name}({P}_state *s, "
                                          f"const {P}_sensors *in, {P}_actuators *out)",
                                   "title": "step 3, the actuators: arbitration and nodes",
-                                  "body": [f"    const {P}_params *prm = &s->params;", "    (void)prm;",
+                                  "body": [f"    const {P}_params *prm = BL_PRM(s);", "    (void)prm;",
                                            "    (void)in;"] + act})
             L.append(f"    {name}(s, in, out);")
         else:

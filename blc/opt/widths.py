@@ -66,3 +66,37 @@ def machine_bounds(prog: ir.Program) -> dict:
                 break
         out[b.name] = most
     return out
+
+
+def window_bound(prog: ir.Program) -> int | None:
+    """The longest window of any suppression or inhibition node (its ticks, at least 1), or None
+    when one has no bound: the one array of window counters, decremented for every node in every
+    tick its target is evaluated, then takes the narrowest type that holds it (walk: 38 windows
+    of 1 tick in 8 bits instead of 32)."""
+    most = 1
+    sinks = list(prog.in_sinks.values()) + list(prog.out_sinks.values()) + list(prog.act_sinks) + \
+        list(prog.mod_sinks)
+    for sink in sinks:
+        for n in sink.nodes:
+            d = duration_bound(n.ticks)
+            if d is None:
+                return None
+            most = max(most, d)
+    return most
+
+
+def one_tick_windows(prog: ir.Program) -> frozenset:
+    """The ids of the nodes whose window is always one tick (a duration of at most 1: `for 1
+    ticks`, `for 10 ms` at 100 Hz). Such a window opens in the tick its controller sends and
+    closes at the end of that same tick (its counter is set, then counted down, in the one place
+    its target is evaluated), so it is open exactly when the controller sent this tick: the
+    emitter tests that and keeps no counter (walk: 38 nodes of 38)."""
+    out = set()
+    sinks = list(prog.in_sinks.values()) + list(prog.out_sinks.values()) + list(prog.act_sinks) + \
+        list(prog.mod_sinks)
+    for sink in sinks:
+        for n in sink.nodes:
+            d = duration_bound(n.ticks)
+            if d is not None and d <= 1:
+                out.add(n.id)
+    return frozenset(out)
