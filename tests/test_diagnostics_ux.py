@@ -18,10 +18,39 @@ GOLDEN = ROOT / "tests" / "golden"
 
 
 def blc(*args, env=None):
+    """`python -m blc ARGS` from the checkout's root, a process of its own."""
     e = {k: v for k, v in os.environ.items() if k != "NO_COLOR"}
     e.update(env or {})
     return subprocess.run([sys.executable, "-m", "blc", *map(str, args)], capture_output=True,
                           text=True, cwd=ROOT, env=e)
+
+
+def blc_here(*args, env=None):
+    """blc's main(ARGS) in this process, from the checkout's root, its output captured as a pipe
+    captures it (not a terminal): what blc() gives, without starting Python and lark again.
+    test_the_cli_ends_with_the_count runs the real process."""
+    import contextlib
+    import io
+    from types import SimpleNamespace
+
+    from blc.cli import main
+    saved = dict(os.environ)
+    here = os.getcwd()
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        os.environ.pop("NO_COLOR", None)
+        os.environ.update(env or {})
+        os.chdir(ROOT)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = main([str(a) for a in args])
+            except SystemExit as e:         # argparse's usage errors
+                rc = e.code
+    finally:
+        os.chdir(here)
+        os.environ.clear()
+        os.environ.update(saved)
+    return SimpleNamespace(returncode=rc, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 @pytest.mark.parametrize("a, b, d", [("near", "near", 0), ("nera", "near", 1),
@@ -66,13 +95,13 @@ ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 def test_colour_only_when_asked_or_on_a_terminal():
     bad = GOLDEN / "mistake01_typo_value.bl"
-    plain = blc("--check", bad).stderr                      # a pipe: auto means none
+    plain = blc_here("--check", bad).stderr             # not a terminal: auto means none
     assert not ANSI.search(plain)
-    coloured = blc("--check", "--color", "always", bad).stderr
+    coloured = blc_here("--check", "--color", "always", bad).stderr
     assert "\x1b[1;31merror[BL0101]\x1b[0m" in coloured
     assert ANSI.sub("", coloured) == plain                  # the same text, painted
-    assert blc("--check", "--color", "always", bad, env={"NO_COLOR": "1"}).stderr == coloured
-    assert not ANSI.search(blc("--check", "--color", "never", bad).stderr)
+    assert blc_here("--check", "--color", "always", bad, env={"NO_COLOR": "1"}).stderr == coloured
+    assert not ANSI.search(blc_here("--check", "--color", "never", bad).stderr)
 
 
 def test_auto_colour_follows_the_terminal_and_no_color():
@@ -97,14 +126,14 @@ def test_explain_prints_the_docs_entry():
     start = doc.index("## BL0301:")
     entry = doc[start:doc.index("\n## ", start)].rstrip() + "\n"
     for code in ("BL0301", "bl0301", "0301"):
-        r = blc("--explain", code)
+        r = blc_here("--explain", code)
         assert (r.returncode, r.stdout) == (0, entry)
-    r = blc("--explain", "BL0999")
+    r = blc_here("--explain", "BL0999")
     assert r.returncode == 2 and "no diagnostic `BL0999`" in r.stderr and "BL0301" in r.stderr
 
 
 def test_secondary_spans_show_their_own_lines():
-    r = blc("--check", GOLDEN / "mistake10_same_priority.bl")
+    r = blc_here("--check", GOLDEN / "mistake10_same_priority.bl")
     lines = r.stderr.splitlines()
     k = lines.index("note: first writer")
     assert lines[k + 1:k + 5] == [
