@@ -75,10 +75,19 @@ def hex_bytes(path: str) -> int:
 
 
 def flash(hex_path: str, mcu: str, port: str, programmer: str, baud: int, avrdude: str = "avrdude",
-          timeout_s: float = 600.0) -> str:
-    """Runs avrdude; returns its summary line, or raises FlashError saying what state the board is in."""
+          timeout_s: float = 600.0, attempts: int | None = None) -> str:
+    """Runs avrdude; returns its summary line, or raises FlashError saying what state the board is in.
+    attempts: how many times avrdude tries to reach an `arduino` bootloader (its -x attempts=N;
+    avrdude's own default is 10, about a minute on a port where nothing answers)."""
     cmd = [avrdude, "-p", PARTS[mcu], "-c", programmer, "-P", port, "-b", str(baud), "-D",
            "-U", f"flash:w:{hex_path}:i"]
+    if attempts is not None:
+        if programmer != "arduino":
+            raise FlashError(f"--attempts is avrdude's -x attempts=N of the `arduino` programmer; this board's "
+                             f"is `{programmer}`", 2)
+        if attempts < 1:
+            raise FlashError(f"--attempts {attempts}: at least 1", 2)
+        cmd[1:1] = ["-x", f"attempts={attempts}"]
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
     except subprocess.TimeoutExpired:
@@ -115,6 +124,8 @@ def main(argv=None) -> int:
     ap.add_argument("--baud", type=int, default=None, help="avrdude's -b (default: the board header's)")
     ap.add_argument("--out", default=None, help="where the firmware is built (default build/firmware/NAME)")
     ap.add_argument("--timeout-s", type=float, default=600.0, help="stop avrdude after this long (default 600)")
+    ap.add_argument("--attempts", type=int, default=None,
+                    help="times avrdude tries an `arduino` bootloader before it gives up (default avrdude's 10)")
     a = ap.parse_args(argv)
     try:
         if not a.port:
@@ -139,7 +150,7 @@ def main(argv=None) -> int:
             raise FlashError(f"{os.path.relpath(hex_path)}: {size} bytes, more than the {room} the {a.mcu}'s flash "
                              f"has below its bootloader; nothing was written", 2)
         print(f"flash.py: {os.path.relpath(hex_path)} ({size} bytes) to {a.port}", file=sys.stderr)
-        print(flash(hex_path, a.mcu, a.port, programmer, baud, avrdude, a.timeout_s))
+        print(flash(hex_path, a.mcu, a.port, programmer, baud, avrdude, a.timeout_s, a.attempts))
     except FlashError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.code

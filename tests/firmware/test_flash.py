@@ -85,15 +85,19 @@ def test_flash_errors(runner, tmp_path):
     assert p.returncode != 0 and "no such device" in p.stderr
     p = make_flash(tmp_path, mcu="atmega328p", board="mega", port="/dev/null")
     assert p.returncode != 0 and "names no bootloader for the atmega328p" in p.stderr
-    # a port with no board behind it (a pty nobody answers): nothing written, and said so
+    # a port with no board behind it (a pty nobody answers): nothing written, and said so; one
+    # attempt (FLASH_ATTEMPTS=1: about 6 s) instead of avrdude's ten (about a minute)
     import pty
     m, s = pty.openpty()
     try:
-        p = make_flash(tmp_path, mcu="atmega328p", board="duemilanove", port=os.ttyname(s))
+        p = make_flash(tmp_path, mcu="atmega328p", board="duemilanove", port=os.ttyname(s), flash_attempts=1)
     finally:
         os.close(m)
         os.close(s)
     assert p.returncode != 0 and "did not answer" in p.stderr and "nothing was written" in p.stderr, p.stderr
+    assert "programmer is not responding" in p.stderr, p.stderr    # avrdude took -x attempts=1 and tried
+    p = make_flash(tmp_path, mcu="atmega2560", board="mega", port="/dev/null", flash_attempts=1)
+    assert p.returncode != 0 and "the `arduino` programmer; this board's is `wiring`" in p.stderr, p.stderr
 
 
 def test_a_write_cut_short_is_said(runner, tmp_path):
