@@ -106,7 +106,7 @@ def test_a_write_cut_short_is_said(runner, tmp_path):
     fw = fsim.PtyFirmware(runner, None, str(log), mcu="atmega2560", seconds=600, boot=STK500V2)
     p = subprocess.Popen(["make", "-s", "flash", f"PY={sys.executable}", "STAMP=", f"PROGRAM={PROGRAM}",
                           f"OUT={tmp_path / 'fw'}", "MCU=atmega2560", "BOARD=mega", f"PORT={fw.path}",
-                          "FLASH_TIMEOUT=60"], cwd=ROOT,
+                          "FLASH_TIMEOUT=15"], cwd=ROOT,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t = time.monotonic() + 300
     # (a page of 256 bytes is one message: stop once a few pages went in)
@@ -115,6 +115,7 @@ def test_a_write_cut_short_is_said(runner, tmp_path):
     fw.p.send_signal(signal.SIGKILL)
     _o, err = p.communicate(timeout=300)
     assert p.returncode != 0, err
-    # (avrdude fails, or on a pty whose other end is gone it may wait on: stopped after 60 s)
-    assert "part way" in err or "does not read back" in err or "did not finish in 60 s" in err, err
+    # (avrdude fails, or on a pty whose other end is gone it may wait on: stopped after 15 s; the
+    # firmware is built before avrdude starts, and 4000 bytes take it well under a second)
+    assert "part way" in err or "does not read back" in err or "did not finish in 15 s" in err, err
     assert "no whole program" in err and "run make flash again" in err
