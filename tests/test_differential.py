@@ -5,6 +5,7 @@ AVR firmware in simavr. The seeds are fixed, so this is the same check every run
 FUZZ_TIME=s` runs fresh ones for longer."""
 import os
 import random
+import re
 
 import pytest
 
@@ -27,7 +28,20 @@ def test_random_program_agrees_with_the_interpreter(seed, tmp_path):
     assert run_diff(prog, ctrls, 150, random.Random(seed)) == 150
 
 
-# programs the firmware carries (31 Hz .. 5 kHz, no floats): ATmega2560, 16-bit int, avr-gcc -Os
+# programs with float values (f32 and f64, or f32 alone): NaN, infinities and signed zeros
+# among their sensors, compared bit for bit but for a NaN's sign and payload (section 5.5)
+@pytest.mark.parametrize("seed,floats", [(7000, True), (7001, "f32"), (7003, True)])
+def test_random_float_program_agrees_with_the_interpreter(seed, floats, tmp_path):
+    text = program(seed, floats=floats)
+    assert "f32" in text
+    path = tmp_path / "fz.bl"
+    path.write_text(text)
+    prog, ctrls = build(str(path), str(tmp_path))
+    assert len(ctrls) >= 2
+    assert run_diff(prog, ctrls, 150, random.Random(seed)) == 150
+
+
+# programs the firmware carries (31 Hz .. 5 kHz, no f64): ATmega2560, 16-bit int, avr-gcc -Os
 AVR_SEEDS = [7000, 7003]
 
 
@@ -42,6 +56,19 @@ def test_random_program_on_the_avr_agrees_with_the_interpreter(seed, tmp_path):
     assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(seed)) == 120
 
 
+@pytest.mark.skipif(avr_missing() is not None, reason=str(avr_missing()))
+def test_random_f32_program_on_the_avr_agrees_with_the_interpreter(tmp_path):
+    # avr-gcc's float is binary32 as the interpreter's f32 (section 5.5): bit for bit there too
+    text = program(7063, floats="f32")
+    assert re.search(r"^sensor \w+: f32;", text, re.M) and "f64" not in text
+    assert re.search(r"^actuator \w+: f32", text, re.M)
+    path = tmp_path / "fz.bl"
+    path.write_text(text)
+    prog, rep = compile_ir(str(path))
+    assert prog is not None and 31 <= prog.hz <= 5000, rep.render()
+    assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(7063)) == 120
+
+
 def test_the_generator_makes_valid_and_varied_programs():
     texts = [program(s) for s in range(40)]
     assert len(set(texts)) == 40
@@ -50,6 +77,16 @@ def test_the_generator_makes_valid_and_varied_programs():
                       "reset", "every", "on expire", "activate", ".active", "q8_8", "fn ",
                       "[3]", "safe"):
         assert construct in joined, construct
+    # priorities, and suppression and inhibition on an input, an output and an actuator
+    inst = r"B\d+(\[\d\])?"
+    for pattern in (r" @ [1-9]", rf"^suppress {inst}\.i\d+ ", rf"^inhibit {inst}\.i\d+ ",
+                    rf"^(suppress|inhibit) {inst}\.o\d+ ", r"^(suppress|inhibit) act\d+ ",
+                    r"^wire \S+ -> act\d+\[\d\] ",
+                    # compound shifts, a loop of a typed bound, a function with no result and
+                    # a call as a statement, a constant table
+                    r" <<= ", r" >>= ", r" in -?\d\.\.\(\d as [iu]\d+\) ",
+                    r"^fn \w+\([^)]*\) \{", r"[{;] f\d+\(", r"^const K\d+: \["):
+        assert re.search(pattern, joined, re.M), pattern
 
 
 FLOAT_EDGES = """program fe at 100 hz;
@@ -118,3 +155,58 @@ def test_float_edges_agree_bit_for_bit(tmp_path):
             for a in want:
                 assert same(want[a], got[a]), (v, name, a, want[a], got[a])
     assert not same(0.0, -0.0) and same(math.nan, -math.nan)
+
+
+def _has_fma() -> bool:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return " fma " in f.read()
+    except OSError:
+        return False
+
+
+FUSED = """program fu at 100 hz;
+sensor a: f32;
+sensor b: f32;
+sensor c: f32;
+actuator r: f32;
+actuator q: f64;
+behavior B {
+    in a: f32;
+    in b: f32;
+    in c: f32;
+    out r: f32;
+    out q: f64;
+    always {
+        send r(a * b + c);
+        send q((a as f64) * (b as f64) - (c as f64) * (c as f64));
+    }
+}
+wire a -> B.a;
+wire b -> B.b;
+wire c -> B.c;
+wire B.r -> r;
+wire B.q -> q;
+"""
+
+
+@pytest.mark.skipif(not _has_fma(), reason="this CPU has no fused multiply-add")
+def test_no_fused_multiply_add_where_the_target_has_one(tmp_path):
+    # docs/language.md 5.5: each float operation rounds once. clang contracts a*b+c into one
+    # fma where the target has it (-mfma) unless the C says FP_CONTRACT OFF (blc's C does, for
+    # clang: about one a*b+c in four differed before, in the last bit); gcc's -std=c99 does not
+    from blc.interp import Interpreter, f32
+    from tests.fuzz.diff import available, same
+    path = tmp_path / "fu.bl"
+    path.write_text(FUSED)
+    builds = available([("clang", ["-O2", "-mfma"]), ("gcc", ["-O2", "-mfma"])])
+    if not builds:
+        pytest.skip("neither clang nor gcc")
+    prog, ctrls = build(str(path), str(tmp_path), builds)
+    it, rnd = Interpreter(prog), random.Random(0)
+    for _ in range(400):
+        s = {n: f32(rnd.uniform(-10, 10)) for n in "abc"}
+        want = it.tick(s)
+        for name, c in ctrls:
+            got = c.tick(**s)
+            assert all(same(want[a], got[a]) for a in want), (name, s, want, got)

@@ -28,10 +28,13 @@ def is_fixed(t):
 
 
 class Gen:
-    def __init__(self, seed: int, floats: bool = False):
+    def __init__(self, seed: int, floats=False):
+        """floats: False, True (f32 and f64 values too) or "f32" (f32 only: what the AVR build
+        carries bit for bit, avr-gcc's double being binary32)."""
         self.r = random.Random(seed)
         self.floats = floats
-        self.scalars = SCALARS + (["f32", "f64"] if floats else [])
+        self.ftypes = ["f32"] if floats == "f32" else ["f32", "f64"] if floats else []
+        self.scalars = SCALARS + self.ftypes
         self.lines: list[str] = []
         self.consts: dict = {}     # name -> type
         self.params: dict = {}
@@ -46,7 +49,7 @@ class Gen:
         return self.r.random() < p
 
     def ty(self, numeric=False):
-        pool = NUMERIC + (["f32"] if self.floats else []) if numeric else self.scalars
+        pool = NUMERIC + self.ftypes if numeric else self.scalars
         return self.r.choice(pool)
 
     # ---- literals --------------------------------------------------------------------
@@ -74,7 +77,10 @@ class Gen:
         if t == "E":
             return "E." + r.choice(["A", "B", "C"])
         if t in ("f32", "f64"):
-            return r.choice(["0.5", "1.25", "(-2.0)", "100.0", "0.1", "3.0"])
+            # zeros (division by them gives infinities and NaN), a subnormal f32, values whose
+            # products overflow f32, and the plain ones
+            return r.choice(["0.5", "1.25", "(-2.0)", "100.0", "0.1", "3.0", "0.0", "(-0.0)",
+                             "1.0e-40", "3.0e38", "(-1.5e30)", "16777217.0", "0.3"])
         raise ValueError(t)
 
     # ---- expressions -----------------------------------------------------------------
@@ -89,7 +95,7 @@ class Gen:
         if t == "bool":
             k = r.randrange(6)
             if k == 0:
-                u = r.choice(NUMERIC + ["E"])
+                u = r.choice(NUMERIC + ["E"] + self.ftypes)
                 op = r.choice(["==", "!=", "<", "<=", ">", ">="]) if u != "E" else \
                     r.choice(["==", "!="])
                 return f"({self.anchored(u, sc, depth)} {op} {self.expr(u, sc, depth + 1)})"
@@ -116,7 +122,7 @@ class Gen:
                 cnt = f"({self.atom('u8', sc, depth)} & 63)"
             return f"({self.anchored(t, sc, depth)} {r.choice(['<<', '>>'])} {cnt})"
         if k == 4:
-            src = r.choice(NUMERIC + ["bool", "E"] + (["f32", "f64"] if self.floats else []))
+            src = r.choice(NUMERIC + ["bool", "E"] + self.ftypes)
             if src == t:
                 return self.atom(t, sc, depth)
             return f"({self.anchored(src, sc, depth)} as {t})"
@@ -208,12 +214,15 @@ class Gen:
                 t = targets[name]
                 if t.startswith("["):
                     et = t[1:t.index(";")]
-                    out.append(f"{name}[{self.index(sc)}] = {self.expr(et, sc)};")
+                    op = self.compound(et) if r.random() < 0.3 else "="
+                    rhs = self.shift_count(sc) if op in ("<<=", ">>=") else self.expr(et, sc)
+                    out.append(f"{name}[{self.index(sc)}] {op} {rhs};")
                 elif t == "S":
                     out.append(f"{name}.x = {self.expr('i16', sc)};")
-                elif t in INTS and r.random() < 0.4:
-                    op = r.choice(["+=", "-=", "*=", "&=", "|=", "^=", "/=", "%="])
-                    out.append(f"{name} {op} {self.expr(t, sc)};")
+                elif t in NUMERIC + self.ftypes and r.random() < 0.4:
+                    op = self.compound(t)
+                    rhs = self.shift_count(sc) if op in ("<<=", ">>=") else self.expr(t, sc)
+                    out.append(f"{name} {op} {rhs};")
                 else:
                     out.append(f"{name} = {self.expr(t, sc)};")
             elif k == 3 and depth < 2:
@@ -225,8 +234,13 @@ class Gen:
             elif k == 4 and depth < 2:
                 v = self.name("k")
                 lo, hi = r.choice([(0, 3), (0, 4), (1, 3), (-2, 2)])
-                body = self.block({**sc, v: "i32"}, targets, ctx, depth + 1)
-                out.append(f"for {v} in {lo}..{hi} {{ {body} }}")
+                # the bounds' type is the variable's (section 6): i32 for literals, or one
+                # given with `as`
+                kt = r.choice(["i32", "i32", "u8", "i16", "i64", "u16"] if lo >= 0 else
+                              ["i32", "i8", "i64"])
+                hi_text = str(hi) if kt == "i32" else f"({hi} as {kt})"
+                body = self.block({**sc, v: kt}, targets, ctx, depth + 1)
+                out.append(f"for {v} in {lo}..{hi_text} {{ {body} }}")
             elif k == 5 and ctx.get("send"):
                 port, t = r.choice(list(ctx["send"].items()))
                 out.append(f"send {port}({self.value(t, sc)});")
@@ -246,6 +260,11 @@ class Gen:
             elif k == 7 and ctx.get("modules"):
                 m = r.choice(ctx["modules"])
                 out.append(f"{r.choice(['activate', 'deactivate'])} {m};")
+            elif k == 8 and self.fns and sc.get("#fn") != "yes" and r.random() < 0.3:
+                # a call as a statement: a function with no result, or one whose result
+                # is not needed
+                name, ps, _ret = r.choice(self.fns)
+                out.append(f"{name}(" + ", ".join(self.expr(pt, sc) for _pn, pt in ps) + ");")
             else:
                 if ctx.get("send"):
                     port, t = r.choice(list(ctx["send"].items()))
@@ -256,6 +275,19 @@ class Gen:
                     if name:
                         out.append(f"{name} = {self.expr(targets[name], sc)};")
         return " ".join(out)
+
+    def compound(self, t):
+        """An assignment operator for type t (section 6: += -= *= /= %= &= |= ^= <<= >>=)."""
+        ops = ["+=", "-=", "*=", "/="]
+        if is_int(t):
+            ops += ["%=", "&=", "|=", "^=", "<<=", ">>="]
+        return self.r.choice(ops)
+
+    def shift_count(self, sc):
+        """A shift count: a u8 literal, at or past the widths now and then, or a u8 value."""
+        if self.r.random() < 0.3:
+            return f"({self.atom('u8', sc, 2)} & 63)"
+        return self.r.choice(["0", "1", "3", "7", "8", "15", "16", "31", "63", "64"])
 
     def value(self, t, sc):
         """A value of any type: scalars, `[T; 3]` arrays, the struct S."""
@@ -279,22 +311,36 @@ class Gen:
         L.append("enum E { A, B, C }")
         L.append("struct S { x: i16, y: u8 }")
         for _ in range(r.randint(0, 2)):
-            t = r.choice(list(INTS) + list(FIXED) + ["bool"])
+            t = r.choice(list(INTS) + list(FIXED) + ["bool"] + self.ftypes)
             n = self.name("K")
             L.append(f"const {n}: {t} = {self.lit(t)};")
             self.consts[n] = t
         for _ in range(r.randint(0, 3)):
-            t = r.choice(list(INTS) + list(FIXED) + ["bool"])
+            t = r.choice(list(INTS) + list(FIXED) + ["bool"] + self.ftypes)
             n = self.name("p")
             L.append(f"param {n}: {t} = {self.lit(t)};")
             self.params[n] = t
+        # a constant table and a parameter array, indexed at run time (out of range reads
+        # the zero value, section 6)
+        if r.random() < 0.4:
+            t = r.choice(["[i16; 3]", "[u8; 3]"])
+            n = self.name("K" if r.random() < 0.5 else "p")
+            L.append(f"{'const' if n.startswith('K') else 'param'} {n}: {t} = "
+                     f"{self.value_lit(t)};")
+            (self.consts if n.startswith("K") else self.params)[n] = t
         base = {**self.consts, **self.params}
         for _ in range(r.randint(0, 2)):
-            ps = [(self.name("a"), r.choice(NUMERIC + ["bool"])) for _ in range(r.randint(1, 2))]
-            ret = r.choice(NUMERIC + ["bool"])
+            ps = [(self.name("a"), r.choice(NUMERIC + ["bool"] + self.ftypes))
+                  for _ in range(r.randint(1, 2))]
+            ret = r.choice(NUMERIC + ["bool"] + self.ftypes)
             sc = {**base, **dict(ps), "#fn": "yes"}
             body = self.block(sc, dict(ps), {})
             n = self.name("f")
+            if r.random() < 0.25:   # no result: called as a statement, may return early
+                L.append(f"fn {n}(" + ", ".join(f"{a}: {t}" for a, t in ps) + f") {{ "
+                         f"if {self.expr('bool', sc)} {{ return; }} {body} }}")
+                self.fns.append((n, ps, None))
+                continue
             L.append(f"fn {n}(" + ", ".join(f"{a}: {t}" for a, t in ps) + f") -> {ret} {{ "
                      f"{body} if {self.expr('bool', sc)} {{ return {self.expr(ret, sc)}; }} "
                      f"return {self.expr(ret, sc)}; }}")
@@ -377,28 +423,43 @@ class Gen:
                             prios = list(range(b["count"]))
                         else:
                             res = f" resolve {mode}"
-                    acts.append((a, t))
+                    # an array actuator wired element by element now and then (output
+                    # element k to actuator element k), which nodes on its elements need
+                    elems = [f"[{j}]" for j in range(3)] if t.startswith("[") and \
+                        r.random() < 0.4 else [""]
+                    acts.append((a, t, elems != [""]))
                     L.append(f"actuator {a}: {t}{init}{safe}{res};")
                     for k in range(b["count"]):
                         inst = b["name"] + (f"[{k}]" if b["count"] > 1 else "")
-                        wires.append(f"wire {inst}.{o} -> {a} @ {prios[k]}"
-                                     f"{' delayed' if r.random() < 0.1 else ''};")
+                        for el in elems:
+                            wires.append(f"wire {inst}.{o}{el} -> {a}{el} @ {prios[k]}"
+                                         f"{' delayed' if r.random() < 0.1 else ''};")
         # suppression and inhibition nodes
         for _ in range(r.randint(0, 3)):
             kind = r.choice(["suppress", "inhibit"])
             b = r.choice(behs)
             k = r.randrange(b["count"])
             inst = b["name"] + (f"[{k}]" if b["count"] > 1 else "")
-            on_out = r.random() < 0.3
-            port, t = r.choice(list((b["outs"] if on_out else b["ins"]).items()))
-            srcs = sources(t if kind == "suppress" else r.choice(self.scalars), b["order"])
+            where = r.random()
+            if where < 0.25 and acts:
+                # on an actuator, or one element of an array actuator; its controller may be
+                # any source (actuators are evaluated after every behavior, section 14)
+                a, t, by_elem = r.choice(acts)
+                target, order = a, 99
+                if by_elem:
+                    target, t = f"{a}[{r.randrange(3)}]", t[1:t.index(";")]
+            else:
+                on_out = where < 0.45
+                port, t = r.choice(list((b["outs"] if on_out else b["ins"]).items()))
+                target, order = f"{inst}.{port}", b["order"]
+            srcs = sources(t if kind == "suppress" else r.choice(self.scalars), order)
             srcs = [s for s in srcs if not s[0].startswith(inst + ".")]
             if not srcs:
                 continue
             src, late = r.choice(srcs)
             d = r.choice(["1", "2", "3", "5", "0", "20 ms"]) 
             d = d if d.endswith("ms") else d + " ticks"
-            wires.append(f"{kind} {inst}.{port} {'with' if kind == 'suppress' else 'by'} {src} "
+            wires.append(f"{kind} {target} {'with' if kind == 'suppress' else 'by'} {src} "
                          f"for {d}{' delayed' if late or r.random() < 0.2 else ''};")
         # module activation by wire
         for m, _f in modules:
@@ -536,5 +597,5 @@ class Gen:
         return " ".join(parts)
 
 
-def program(seed: int, floats: bool = False) -> str:
+def program(seed: int, floats=False) -> str:
     return Gen(seed, floats).program()
