@@ -5,12 +5,14 @@ import subprocess
 import sys
 
 import pytest
+from blc_in_process import blc_here
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"
 
 
 def blc(*args, cwd=ROOT):
+    """`python -m blc ARGS`, a process of its own (blc_here: main() in this one)."""
     return subprocess.run([sys.executable, "-m", "blc", *map(str, args)], capture_output=True,
                           text=True, cwd=cwd)
 
@@ -37,7 +39,7 @@ def test_output_is_deterministic(tmp_path):
 
 @pytest.mark.parametrize("what", ["c", "h", "ir", "ast", "manifest"])
 def test_emit_to_stdout(what):
-    r = blc(GOLDEN / "machine.bl", "--emit", what)
+    r = blc_here(GOLDEN / "machine.bl", "--emit", what)
     assert r.returncode == 0, r.stderr
     assert r.stdout
     if what == "manifest":
@@ -49,7 +51,7 @@ def test_emit_to_stdout(what):
 
 
 def test_check_only_writes_nothing(tmp_path):
-    r = blc(GOLDEN / "c_minimal.bl", "--check", "-o", tmp_path / "x.c")
+    r = blc_here(GOLDEN / "c_minimal.bl", "--check", "-o", tmp_path / "x.c")
     assert r.returncode == 0 and not (tmp_path / "x.c").exists()
 
 
@@ -61,19 +63,19 @@ def test_user_error_exit_1_with_diagnostic():
 
 
 def test_missing_file_is_a_diagnostic():
-    r = blc("no/such/file.bl", "--check")
+    r = blc_here("no/such/file.bl", "--check")
     assert r.returncode == 1 and "error[BL0006]" in r.stderr
 
 
 def test_usage_errors_exit_2():
-    assert blc().returncode == 2
-    assert blc("--emit", "nonsense", "x.bl").returncode == 2
-    assert blc(GOLDEN / "c_minimal.bl").returncode == 2  # no -o and no --emit
+    assert blc_here().returncode == 2
+    assert blc_here("--emit", "nonsense", "x.bl").returncode == 2
+    assert blc_here(GOLDEN / "c_minimal.bl").returncode == 2  # no -o and no --emit
 
 
 def test_werror_turns_warnings_into_errors():
-    assert blc(GOLDEN / "warn_unwired.bl", "--check").returncode == 0
-    r = blc(GOLDEN / "warn_unwired.bl", "--check", "-Werror")
+    assert blc_here(GOLDEN / "warn_unwired.bl", "--check").returncode == 0
+    r = blc_here(GOLDEN / "warn_unwired.bl", "--check", "-Werror")
     assert r.returncode == 1 and "error[BL0901]" in r.stderr
 
 
@@ -89,8 +91,8 @@ def test_include_dirs(tmp_path):
     (tmp_path / "main.bl").write_text(
         'import "shared.bl";\nimport "genghis.bl";\nbehavior B { out o: i16; '
         "always { send o(LIMIT); } }\nwire B.o -> alpha[0];\n")
-    assert blc(tmp_path / "main.bl", "--check").returncode == 1  # not found without -I
-    r = blc(tmp_path / "main.bl", "--check", "-I", lib)
+    assert blc_here(tmp_path / "main.bl", "--check").returncode == 1  # not found without -I
+    r = blc_here(tmp_path / "main.bl", "--check", "-I", lib)
     assert r.returncode == 0, r.stderr
 
 
@@ -128,10 +130,10 @@ def test_location_comments_name_the_declaring_file(tmp_path):
     (tmp_path / "main.bl").write_text(
         'program locs at 10 hz;\nimport "filters.bl";\nimport "parts/blink.bl";\n'
         "actuator led: bool = false safe false;\nwire Blink.light -> led;\n")
-    r = blc("main.bl", "--emit", "c", cwd=tmp_path)
+    r = blc_here("main.bl", "--emit", "c", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "/* behavior Blink (parts/blink.bl:1)" in r.stdout
     assert "/* fn lowpass (stdlib_bl/filters.bl:6) */" in r.stdout
     assert str(tmp_path) not in r.stdout and str(ROOT) not in r.stdout
-    r = blc(tmp_path / "main.bl", "--emit", "c", cwd=tmp_path.parent)
+    r = blc_here(tmp_path / "main.bl", "--emit", "c", cwd=tmp_path.parent)
     assert f"/* behavior Blink ({tmp_path.name}/parts/blink.bl:1)" in r.stdout

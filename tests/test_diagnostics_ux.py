@@ -12,6 +12,7 @@ import pytest
 
 from blc.diagnostics import _distance, nearest, summary
 from blc.driver import compile_ir
+from blc_in_process import blc_here
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"
@@ -23,34 +24,6 @@ def blc(*args, env=None):
     e.update(env or {})
     return subprocess.run([sys.executable, "-m", "blc", *map(str, args)], capture_output=True,
                           text=True, cwd=ROOT, env=e)
-
-
-def blc_here(*args, env=None):
-    """blc's main(ARGS) in this process, from the checkout's root, its output captured as a pipe
-    captures it (not a terminal): what blc() gives, without starting Python and lark again.
-    test_the_cli_ends_with_the_count runs the real process."""
-    import contextlib
-    import io
-    from types import SimpleNamespace
-
-    from blc.cli import main
-    saved = dict(os.environ)
-    here = os.getcwd()
-    out, err = io.StringIO(), io.StringIO()
-    try:
-        os.environ.pop("NO_COLOR", None)
-        os.environ.update(env or {})
-        os.chdir(ROOT)
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                rc = main([str(a) for a in args])
-            except SystemExit as e:         # argparse's usage errors
-                rc = e.code
-    finally:
-        os.chdir(here)
-        os.environ.clear()
-        os.environ.update(saved)
-    return SimpleNamespace(returncode=rc, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 @pytest.mark.parametrize("a, b, d", [("near", "near", 0), ("nera", "near", 1),
