@@ -6,11 +6,13 @@ import sys
 import time
 
 import pytest
+from blc_in_process import blc_here
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
 def blc(*args, cwd):
+    """`python -m blc ARGS` in cwd, a process of its own (blc_here: blc's main() in this one)."""
     return subprocess.run([sys.executable, "-m", "blc", *map(str, args)], capture_output=True,
                           text=True, cwd=cwd)
 
@@ -34,7 +36,7 @@ def test_the_starter_project_builds_and_runs_in_real_time(tmp_path):
     assert r.stdout == "tick 0: led on\ntick 10: led off\nsafe: led off\n"
     assert took >= 1.1, f"12 ticks at 10 Hz took {took:.2f} s"   # paced, not flat out
     # the starter is in the canonical layout
-    assert blc("fmt", "--check", proj / "blinky.bl", cwd=tmp_path).returncode == 0
+    assert blc_here("fmt", "--check", proj / "blinky.bl", cwd=tmp_path).returncode == 0
 
 
 @pytest.mark.parametrize("name, says", [
@@ -43,7 +45,7 @@ def test_the_starter_project_builds_and_runs_in_real_time(tmp_path):
     ("while", "`while` is a keyword of C"),
 ])
 def test_a_name_that_cannot_be_a_program_is_refused(tmp_path, name, says):
-    r = blc("new", name, cwd=tmp_path)
+    r = blc_here("new", name, cwd=tmp_path)
     assert r.returncode == 1
     assert says in r.stderr
     assert not (tmp_path / name).exists()
@@ -52,7 +54,7 @@ def test_a_name_that_cannot_be_a_program_is_refused(tmp_path, name, says):
 def test_an_existing_folder_is_left_alone(tmp_path):
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("keep")
-    r = blc("new", "mine", cwd=tmp_path)
+    r = blc_here("new", "mine", cwd=tmp_path)
     assert r.returncode == 1 and "already exists" in r.stderr
     assert [p.name for p in (tmp_path / "mine").iterdir()] == ["notes.txt"]
 
