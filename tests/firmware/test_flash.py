@@ -85,15 +85,19 @@ def test_flash_errors(runner, tmp_path):
     assert p.returncode != 0 and "no such device" in p.stderr
     p = make_flash(tmp_path, mcu="atmega328p", board="mega", port="/dev/null")
     assert p.returncode != 0 and "names no bootloader for the atmega328p" in p.stderr
-    # a port with no board behind it (a pty nobody answers): nothing written, and said so
+    # a port with no board behind it (a pty nobody answers): nothing written, and said so; one
+    # attempt (FLASH_ATTEMPTS=1: about 6 s) instead of avrdude's ten (about a minute)
     import pty
     m, s = pty.openpty()
     try:
-        p = make_flash(tmp_path, mcu="atmega328p", board="duemilanove", port=os.ttyname(s))
+        p = make_flash(tmp_path, mcu="atmega328p", board="duemilanove", port=os.ttyname(s), flash_attempts=1)
     finally:
         os.close(m)
         os.close(s)
     assert p.returncode != 0 and "did not answer" in p.stderr and "nothing was written" in p.stderr, p.stderr
+    assert "programmer is not responding" in p.stderr, p.stderr    # avrdude took -x attempts=1 and tried
+    p = make_flash(tmp_path, mcu="atmega2560", board="mega", port="/dev/null", flash_attempts=1)
+    assert p.returncode != 0 and "the `arduino` programmer; this board's is `wiring`" in p.stderr, p.stderr
 
 
 def test_a_write_cut_short_is_said(runner, tmp_path):
@@ -102,7 +106,7 @@ def test_a_write_cut_short_is_said(runner, tmp_path):
     fw = fsim.PtyFirmware(runner, None, str(log), mcu="atmega2560", seconds=600, boot=STK500V2)
     p = subprocess.Popen(["make", "-s", "flash", f"PY={sys.executable}", "STAMP=", f"PROGRAM={PROGRAM}",
                           f"OUT={tmp_path / 'fw'}", "MCU=atmega2560", "BOARD=mega", f"PORT={fw.path}",
-                          "FLASH_TIMEOUT=60"], cwd=ROOT,
+                          "FLASH_TIMEOUT=15"], cwd=ROOT,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t = time.monotonic() + 300
     # (a page of 256 bytes is one message: stop once a few pages went in)
@@ -111,6 +115,7 @@ def test_a_write_cut_short_is_said(runner, tmp_path):
     fw.p.send_signal(signal.SIGKILL)
     _o, err = p.communicate(timeout=300)
     assert p.returncode != 0, err
-    # (avrdude fails, or on a pty whose other end is gone it may wait on: stopped after 60 s)
-    assert "part way" in err or "does not read back" in err or "did not finish in 60 s" in err, err
+    # (avrdude fails, or on a pty whose other end is gone it may wait on: stopped after 15 s; the
+    # firmware is built before avrdude starts, and 4000 bytes take it well under a second)
+    assert "part way" in err or "does not read back" in err or "did not finish in 15 s" in err, err
     assert "no whole program" in err and "run make flash again" in err
