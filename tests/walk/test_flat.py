@@ -95,3 +95,13 @@ def test_cliff_avoidance_stays_quiet_on_flat_ground(walk):
         ep.tick()
         bits |= int(c.actuator("body_reflexes"))
     assert not bits & 32, bits          # BODY_CLIFF
+
+
+def test_the_slow_gait_s_rear_delay_survives_a_stop_of_a_tick(walk):
+    # Gait counted a rear leg's delay (three step times) only while the robot was walking and began it
+    # again at every stop: cliff avoidance's Wary stops it for a tick or a few at a front leg's brief
+    # search, and on seed 1 LR held both tokens from 11 s on and never stepped again (0.63 cm/s).
+    # The count begins again only when the tokens go, and pauses while the robot stands.
+    rec, x = lights(walk, 20.0, ("stepping",), seed=1, commands=(100, 0, 2))
+    starts = rec["stepping"][1:] & ~rec["stepping"][:-1]
+    assert starts[1200:].any(axis=0).all(), starts[1200:].sum(axis=0)
