@@ -715,7 +715,8 @@ def _range(e: ir.Expr):
 
 def _cconst(e: ir.Expr):
     """The value of e when a C compiler's front end folds it to a constant (a literal, bitwise
-    operations on constants, `x ^ x`, `x & 0`, a widening conversion of one); else None."""
+    operations on constants, `x ^ x`, `x & 0`, a select on a constant condition or with two
+    equal constant arms, a widening conversion of one); else None."""
     if isinstance(e, ir.Lit):
         return e.value if isinstance(e.value, (int, bool)) else None
     if isinstance(e, ir.Unary) and e.op == "not":
@@ -740,7 +741,11 @@ def _cconst(e: ir.Expr):
         return None
     if isinstance(e, ir.Select):
         c = _cconst(e.c)
-        return None if c is None else _cconst(e.a if c else e.b)
+        if c is not None:
+            return _cconst(e.a if c else e.b)
+        # whatever the condition, gcc folds `c ? 0u : 0u` to its one arm (make fuzz, seed 599152950)
+        x, y = _cconst(e.a), _cconst(e.b)
+        return x if x is not None and x == y and type(x) is type(y) else None
     if isinstance(e, ir.Cast) and isinstance(e.ty, IntT) and isinstance(e.a.ty, (IntT, EnumT, BoolT)):
         v = _cconst(e.a)
         s = IntT(8, False) if isinstance(e.a.ty, BoolT) else consteval.storage(e.a.ty)
