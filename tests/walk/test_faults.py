@@ -1,27 +1,13 @@
 """controllers/walk/faults.bl (issue 12, faults survived) over the paper's serial link: what the fault
 behaviors notice, and that they notice nothing on a robot without faults."""
-import os
-
 import numpy as np
-import pytest
 
-from sim_harness.controller import ControllerError, find_blc, load_program
 from sim_harness.faults import Faults
 from sim_harness.loop import Episode, Scenario
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from .common import needs_blc
 
-try:
-    find_blc()
-    HAVE_BLC = True
-except ControllerError:
-    HAVE_BLC = False
-pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
-
-
-@pytest.fixture(scope="module")
-def walk():
-    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
+pytestmark = needs_blc
 
 
 def linked(walk, seconds, seed=0, fault="", lights=("leg_lost", "force_broken"), params=None):

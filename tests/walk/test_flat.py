@@ -1,26 +1,12 @@
 """controllers/walk.bl on flat ground over the paper's serial link (issue 12): the whole controller's
 gait as the 1997 robot walked it, a reading 110..210 ms old when its command reaches the servos."""
-import os
-
 import numpy as np
-import pytest
 
-from sim_harness.controller import ControllerError, find_blc, load_program
 from sim_harness.loop import Episode, Scenario
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from .common import needs_blc
 
-try:
-    find_blc()
-    HAVE_BLC = True
-except ControllerError:
-    HAVE_BLC = False
-pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
-
-
-@pytest.fixture(scope="module")
-def walk():
-    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
+pytestmark = needs_blc
 
 
 def lights(walk, seconds, names, seed=0, params=None, **sc):

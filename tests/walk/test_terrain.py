@@ -1,13 +1,13 @@
 """controllers/walk.bl's terrain behaviours (issue 12): the paper's section 6 cases, each a short run."""
 import numpy as np
-import pytest
 
 from sim_harness import metrics
 from sim_harness.loop import Scenario
 
-from .test_walk import HAVE_BLC, Run, walk  # noqa: F401  (walk: the module's compiled program, a fixture)
+from .common import needs_blc
+from .test_walk import Run
 
-pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+pytestmark = needs_blc
 
 
 def test_standing_over_a_hole_the_whiskers_neither_raise_nor_turn_the_body(walk):

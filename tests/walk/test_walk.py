@@ -1,32 +1,20 @@
 """controllers/walk.bl in the simulator: properties of Porta & Celaya's controller, not exact numbers."""
-import os
-
 import mujoco
 import numpy as np
 import pytest
 
 from sim_harness import metrics
-from sim_harness.controller import ControllerError, find_blc, load_program
 from sim_harness.loop import Episode, Scenario
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from .common import needs_blc
+
 RING_NEXT = [1, 2, 5, 0, 3, 4]
 NEIGHBOURS = [(i, RING_NEXT[i]) for i in range(6)]
 
-try:
-    find_blc()
-    HAVE_BLC = True
-except ControllerError:
-    HAVE_BLC = False
-pytestmark = pytest.mark.skipif(not HAVE_BLC, reason="blc is not installed")
+pytestmark = needs_blc
 
 LIGHTS = ("stepping", "land_active", "search_active", "skip_fired", "on_ground", "descent_active", "climbing",
           "descending")
-
-
-@pytest.fixture(scope="module")
-def walk():
-    return load_program(os.path.join(ROOT, "controllers", "walk.bl"))
 
 
 class Run:
