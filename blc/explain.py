@@ -290,12 +290,7 @@ class Explainer:
                     lines.append(f"      controls {n.kind} node {n.id} on {s.text()} for "
                                  f"{_dur_text(n)}: {did}")
             outs.append((port, lines))
-        if outs:
-            L.append("  outputs:")
-            for port, lines in outs:
-                L.append(f"    {port.name}: {port.ty}")
-                L.extend(lines or ["      not wired"])
-        return "\n".join(L) + "\n"
+        return "\n".join(L + _outputs_block(outs)) + "\n"
 
     def over(self, first: int, last: int, name: str, index, limit: int) -> str:
         """Over ticks first..last: for each input of the instance, who won how many ticks with
@@ -354,12 +349,7 @@ class Explainer:
                         lines.append(f"      controls {n.kind} node {n.id} on {s.text()}: "
                                      + self._windows(s, n, ticks, limit).split(": ", 1)[1])
             outs.append((port, lines))
-        if outs:
-            L.append("  outputs:")
-            for port, lines in outs:
-                L.append(f"    {port.name}: {port.ty}")
-                L.extend(lines or ["      not wired"])
-        return "\n".join(L) + "\n"
+        return "\n".join(L + _outputs_block(outs)) + "\n"
 
     def _tally(self, sink: ir.Sink, ticks, limit: int) -> list[str]:
         won = [self.winner(t, sink) for t in ticks]
@@ -534,3 +524,14 @@ def main(argv) -> int:
         print(f"blc explain: error: {e}", file=sys.stderr)
         return 1
     return 0
+
+
+def _outputs_block(outs) -> list[str]:
+    """The outputs section of a behavior's explanation: each port with its lines, or "not wired"."""
+    if not outs:
+        return []
+    L = ["  outputs:"]
+    for port, lines in outs:
+        L.append(f"    {port.name}: {port.ty}")
+        L.extend(lines or ["      not wired"])
+    return L

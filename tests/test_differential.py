@@ -13,16 +13,22 @@ from blc.driver import compile_ir
 from tests.fuzz.diff import avr_missing, build, run_avr, run_diff
 from tests.fuzz.gen import program
 
+def _accepted(text: str, tmp_path):
+    """A generated program written to tmp_path and checked by blc: (its path, its IR)."""
+    path = tmp_path / "fz.bl"
+    path.write_text(text)
+    prog, rep = compile_ir(str(path))
+    assert prog is not None, rep.render()
+    return path, prog
+
+
 SEEDS = range(int(os.environ.get("BLC_DIFF_SEED", "7000")),
               int(os.environ.get("BLC_DIFF_SEED", "7000")) + 4)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_random_program_agrees_with_the_interpreter(seed, tmp_path):
-    path = tmp_path / "fz.bl"
-    path.write_text(program(seed))
-    prog, rep = compile_ir(str(path))
-    assert prog is not None, rep.render()
+    path, _ = _accepted(program(seed), tmp_path)
     prog, ctrls = build(str(path), str(tmp_path))
     assert len(ctrls) >= 2  # gcc twice at least
     assert run_diff(prog, ctrls, 150, random.Random(seed)) == 150
@@ -48,10 +54,7 @@ AVR_SEEDS = [7000, 7003]
 @pytest.mark.skipif(avr_missing() is not None, reason=str(avr_missing()))
 @pytest.mark.parametrize("seed", AVR_SEEDS)
 def test_random_program_on_the_avr_agrees_with_the_interpreter(seed, tmp_path):
-    path = tmp_path / "fz.bl"
-    path.write_text(program(seed))
-    prog, rep = compile_ir(str(path))
-    assert prog is not None, rep.render()
+    path, prog = _accepted(program(seed), tmp_path)
     assert 31 <= prog.hz <= 5000 and "f32" not in program(seed) and "f64" not in program(seed)
     assert run_avr(str(path), prog, str(tmp_path), 120, random.Random(seed)) == 120
 
