@@ -41,3 +41,18 @@ def test_skip_after_the_swing_retracts_the_leg_the_way_it_came(walk):
     assert any(skip[push_at:push_at + 20])                 # Skip heard the push
     assert after.max() <= target, (target, after.max())    # never further on into the obstacle
     assert after.min() < target - 60, (target, after.min())  # but back, away from it
+
+
+def test_the_climbing_mode_ends_on_level_ground(walk):
+    """5 (an extension): steps anticipation's climbing mode lasts while the body is nose up past
+    climb_hold, its rear legs still below a step; but the raise it keeps lifts the nose about 7 degrees
+    on level ground by itself (the front legs 30 degrees more extended than the rear ones). Counted in
+    the nose-up, the raise held the mode for good once begun: on flat ground (seed 3, where a whisker's
+    glitch and a front leg's landing began it at 2.5 s) the front stayed raised to the end of the run,
+    87% of it (seeds 6, 7: 74, 69%). Less the raise's own pitch, it ends (at 15.7 s)."""
+    from sim_harness.eval import Probe
+    c = Probe(walk.clone(), ("climbing",))
+    Episode(c, Scenario("flat", seed=3, noise=1.0, link="paper")).run(20.0)
+    climbing = c.light("climbing").astype(bool)
+    assert climbing.any()                   # the case is met: the mode begun on flat ground ...
+    assert not climbing[-200:].any()        # ... and over by the last 2 s
