@@ -167,13 +167,36 @@ def hole_support(m, d, foot: int, floor: int) -> tuple:
     return on_floor, other
 
 
+def feet_supported(m, d, feet: list, surfaces: list) -> np.ndarray:
+    """Per foot, whether it is loaded on its own surface: the normal force of its contacts with the
+    geoms of `surfaces[i]` (a set of geom ids) at least LOAD_N."""
+    out = np.zeros(len(feet), bool)
+    for k, (foot, surf) in enumerate(zip(feet, surfaces)):
+        out[k] = sum(f for g, f, _z in contact_forces(m, d, foot) if g in surf) >= LOAD_N
+    return out
+
+
+def feet_in_contact(m, d, legs: list, surfaces: list, heights, rest: float) -> tuple:
+    """The standing rows' contact, per foot of `legs` (section 6.1: "maintain ground contact with all
+    legs"; issue 12: "foot on the floor, loaded"): (near, contact). near: the foot's centre within
+    CONTACT_GAP of its surface (at `heights[k]`, `rest` being a resting foot's centre height); contact:
+    near and loaded on that surface (`feet_supported`). By position alone a foot hovering 3 mm above
+    its surface, or resting on it while the other legs carry the body, was in contact."""
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in legs]
+    feet = [_gid(m, f"foot{i}") for i in legs]
+    near = np.abs(d.site_xpos[sites, 2] - rest - np.asarray(heights, float)) <= CONTACT_GAP
+    return near, near & feet_supported(m, d, feet, surfaces)
+
+
 def placed(job: dict) -> dict:
     """Section 6.1's standing test: one leg placed over an obstacle, the robot compensates and
     keeps ground contact with all six legs. The robot stands (no command); a block of height h is
     slid under one foot and the robot is set down on it with that foot, the other five in the air h
     above the floor (as if put down by hand). Success when, over the last HOLD_S seconds, the foot
-    stays on top of the block and all six feet keep contact (each foot within CONTACT_GAP of its surface)
-    on at least 90% of ticks, without a fall."""
+    stays on top of the block and all six feet keep contact, on at least 90% of ticks, without a fall:
+    each foot within CONTACT_GAP of its surface and loaded on it (at least LOAD_N on the block for
+    that foot, on the floor for the other five: `feet_supported`). `position_fraction` is the same
+    by position alone (the lenient reading this row once used: a foot hovering 3 mm up passed)."""
     leg, h = job["leg"], job["tp"]["h"]
     # the block starts out of the way (far ahead) and is moved under the foot once the robot stands
     sc = _scenario(job, "obstacle", dict(h=h, leg=leg, ahead=0.40, size=BLOCK), (0, 0, 0))
@@ -183,6 +206,7 @@ def placed(job: dict) -> dict:
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
     site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{leg}")
     block = _gid(m, "obstacle")
+    surfaces = [{block} if i == leg else {_gid(m, "floor")} for i in range(6)]
     root = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")]
     mujoco.mj_forward(m, d)
     sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(6)]
@@ -198,44 +222,47 @@ def placed(job: dict) -> dict:
     d.qvel[:] = 0.0
     mujoco.mj_forward(m, d)
     hold = int(HOLD_S * 100)
-    ok = []
+    rows = []      # per tick: all six within CONTACT_GAP, and each foot loaded on its surface
 
     def watch():
-        gap = d.site_xpos[sites, 2] - rest - surface
-        ok.append(bool((np.abs(gap) <= CONTACT_GAP).all()))
+        near, contact = feet_in_contact(m, d, range(6), surfaces, surface, rest)
+        rows.append((bool(near.all()), bool(contact.all()), *contact))
     c.hooks.append(watch)
     ep.run(job["T"])
-    tail = ok[-hold:]
+    R = np.array(rows[-hold:], dtype=bool) if rows else np.zeros((0, 8), bool)
     fallen = _fallen(ep)
-    frac = float(np.mean(tail)) if tail else 0.0
+    frac = float(R[:, 1].mean()) if len(R) else 0.0
     return {"id": job["id"], "set": job["set"], "seed": job["seed"], "x": job.get("x"),
-            "ok": frac >= HOLD_FRACTION and not fallen, "contact_fraction": frac, "fallen": fallen,
-            "final_x": float(ep.sensors.truth(d)["pos"][0])}
+            "ok": frac >= HOLD_FRACTION and not fallen, "contact_fraction": frac,
+            "position_fraction": float(R[:, 0].mean()) if len(R) else 0.0,
+            "loaded_fraction": [float(x) for x in R[:, 2:].mean(axis=0)] if len(R) else [0.0] * 6,
+            "fallen": fallen, "final_x": float(ep.sensors.truth(d)["pos"][0])}
 
 
 def hole(job: dict) -> dict:
     """Section 6.1's holes: the robot stands (no command) with one foot over a square hole of depth
     d. The leg finds a supporting surface when its foot is on the hole's floor and loaded (at least
     LOAD_N on the floor; a touch of the hole's wall or rim is not support) while the other five feet
-    keep contact (within CONTACT_GAP of the ground), on at least 90% of the last HOLD_S seconds'
-    ticks, without a fall."""
+    keep contact (within CONTACT_GAP of the ground and loaded on it, at least LOAD_N each:
+    `feet_supported`), on at least 90% of the last HOLD_S seconds' ticks, without a fall.
+    `others_near_fraction` is the other five by position alone (the lenient reading this row once used)."""
     leg = job["leg"]
     c, ep = _episode(job)
     m, d = ep.m, ep.d
     foot, floor = _gid(m, f"foot{leg}"), _gid(m, "floor")
-    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"foot{i}") for i in range(6)]
     others = [i for i in range(6) if i != leg]
+    ground = {_gid(m, n) for n in ("ground_back", "ground_front", "ground_left", "ground_right")}
     rest = ep.spec.foot_radius
-    rows = []      # per tick: floor load, other load, the other five in contact
+    rows = []      # per tick: floor load, other load, the other five in contact and loaded, ... near
 
     def watch():
         fl, ot = hole_support(m, d, foot, floor)
-        gap = d.site_xpos[sites, 2] - rest
-        rows.append((fl, ot, bool((np.abs(gap[others]) <= CONTACT_GAP).all())))
+        near, contact = feet_in_contact(m, d, others, [ground] * 5, np.zeros(5), rest)
+        rows.append((fl, ot, bool(contact.all()), bool(near.all())))
     c.hooks.append(watch)
     ep.run(job["T"])
     hold = int(HOLD_S * 100)
-    R = np.array(rows[-hold:]) if rows else np.zeros((0, 3))
+    R = np.array(rows[-hold:]) if rows else np.zeros((0, 4))
     good = (R[:, 0] >= LOAD_N) & (R[:, 2] > 0) if len(R) else np.zeros(0, bool)
     fallen = _fallen(ep)
     frac = float(good.mean()) if len(good) else 0.0
@@ -244,7 +271,8 @@ def hole(job: dict) -> dict:
             "floor_fraction": float((R[:, 0] >= LOAD_N).mean()) if len(R) else 0.0,
             "floor_load_n": float(R[:, 0].mean()) if len(R) else 0.0,
             "wall_load_n": float(R[:, 1].mean()) if len(R) else 0.0,
-            "others_fraction": float(R[:, 2].mean()) if len(R) else 0.0, "fallen": fallen,
+            "others_fraction": float(R[:, 2].mean()) if len(R) else 0.0,
+            "others_near_fraction": float(R[:, 3].mean()) if len(R) else 0.0, "fallen": fallen,
             "final_x": float(ep.sensors.truth(d)["pos"][0])}
 
 
@@ -503,12 +531,25 @@ def summarise(res: list) -> list:
         return float(np.mean(best))
 
     row("single_leg_obstacle", "cm", 8, lambda by: per_seed(by["single_leg_obstacle"], lambda v: max_ok(v, range(6))),
-        "Standing, one leg set down on a block: per leg the highest block (2..12 cm) it stays on with all six "
-        "feet within 4 mm of their surface on 90% of the last 2 s, no fall; mean over the six legs.")
+        f"Standing, one leg set down on a block: per leg the highest block (2..12 cm) it stays on with all six "
+        f"feet on their surface (within 4 mm) and loaded (at least {LOAD_N:g} N each, that foot's on the block) on "
+        f"90% of the last 2 s, no fall; mean over the six legs.")
+
+    def max_placed_near(rs):
+        best = []
+        for leg in range(6):
+            ok = [r["x"][1] for r in rs if r["x"][0] == leg and r["position_fraction"] >= HOLD_FRACTION
+                  and not r["fallen"]]
+            best.append(max(ok) * 100 if ok else 0.0)
+        return float(np.mean(best))
+    row("single_leg_obstacle_position_only", "cm", None,
+        lambda by: per_seed(by["single_leg_obstacle"], max_placed_near),
+        "As single_leg_obstacle by position alone (all six feet within 4 mm of their surface, loaded or not): the "
+        "lenient reading the row once used, kept as a diagnosis.")
     row("hole_front_rear", "cm", 8, lambda by: per_seed(by["hole"], lambda v: max_ok(v, (0, 2, 3, 5))),
         f"Standing with one foot over a 12 cm square hole 2..14 cm deep: per leg the deepest whose floor carries "
-        f"the foot (at least {LOAD_N:g} N on the floor, not the wall) with the other five feet on the ground, on 90% "
-        f"of the last 2 s; mean over legs 0 2 3 5.")
+        f"the foot (at least {LOAD_N:g} N on the floor, not the wall) with the other five feet on the ground and "
+        f"loaded (at least {LOAD_N:g} N each), on 90% of the last 2 s; mean over legs 0 2 3 5.")
     row("hole_middle", "cm", 3, lambda by: per_seed(by["hole"], lambda v: max_ok(v, (1, 4))),
         "The same for the middle legs 1 and 4.")
 

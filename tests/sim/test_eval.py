@@ -76,6 +76,52 @@ def test_a_hole_the_foot_cannot_enter_is_not_a_success():
     assert not narrow["ok"] and narrow["floor_fraction"] == 0.0 and narrow["wall_load_n"] > E.LOAD_N
 
 
+def test_a_hole_leg_that_lifts_its_neighbours_is_not_a_success(monkeypatch):
+    # a Python stand with LM over a 1 cm hole, extended: at -15 degrees its foot is on the hole's floor
+    # and every foot carries its share; at -25 degrees it carries 9.5 N of the robot's 15.3 and LF and
+    # LR hang 1.5 mm over the ground, unloaded: within the 4 mm the rows once took for contact
+    def run(b_hole):
+        def fn(t, readings):
+            b = np.zeros(6)
+            b[1] = b_hole
+            return np.zeros(6), b
+        monkeypatch.setattr(E, "_controller", lambda: PyController(fn, 100, []))
+        return E.run_job(dict(id="hole", kind="hole", terrain="hole", leg=1, x=(1, 0.01), cmd=(0, 0, 0), T=3.0,
+                              set="tune", seed=0, link="none", tp=dict(d=0.01, leg=1, size=0.12)))
+    fits = run(-150)
+    assert fits["ok"] and fits["floor_fraction"] == 1.0 and fits["others_fraction"] == 1.0
+    deep = run(-250)
+    assert deep["floor_fraction"] == 1.0
+    assert not deep["ok"] and deep["others_fraction"] == 0.0
+    assert deep["others_near_fraction"] == 1.0     # the lenient reading: a success
+
+
+def test_a_foot_hovering_over_its_surface_is_not_in_contact():
+    # the standing rows (single_leg_obstacle, hole) ask for every foot on its surface and loaded
+    # (section 6.1, issue 12): by position alone (within CONTACT_GAP) a foot 3 mm up passed
+    ep, m, d = _posed("flat", {})
+    for _ in range(100):          # 1 s standing: every foot on the floor, carrying its share
+        ep.tick()
+    floor = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")}
+    r = ep.spec.foot_radius
+    near, contact = E.feet_in_contact(m, d, range(6), [floor] * 6, np.zeros(6), r)
+    assert near.all() and contact.all()
+    root = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")]
+    d.qpos[root + 2] += 0.003     # the whole robot 3 mm up: no foot touches
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(m, d)
+    near, contact = E.feet_in_contact(m, d, range(6), [floor] * 6, np.zeros(6), r)
+    assert near.all()             # the lenient reading: "all six feet within 4 mm of the floor"
+    assert not contact.any()
+    # the placed row's block foot counts only on the block: the same foot's load on the floor is not it
+    ep, m, d = _posed("flat", {})
+    for _ in range(100):
+        ep.tick()
+    other = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor") + 10**6}
+    _near, contact = E.feet_in_contact(m, d, range(6), [other] + [floor] * 5, np.zeros(6), r)
+    assert not contact[0] and contact[1:].all()
+
+
 def test_the_edge_overhang_counts_the_body_and_every_leg():
     # the body's centre 10 cm short of a cliff's edge: its nose and the front hips are past it
     ep, m, d = _posed("step_down", dict(h=0.2, at=0.20), dx=0.10)
