@@ -628,6 +628,10 @@ def summarise(res: list) -> list:
 
     def fell(i):
         return lambda by: [float(r["falls"] > 0) for r in by[i]]
+    # issue 12: cliffs that are safe. Falls are the worst of the cliff's failures, and the global falls row mixes
+    # them with the slopes' and counts events, not runs: a run of the cliff set that ever fell, its own row
+    row("cliff_falls", "fraction", 0, fell("cliff"),
+        "Cliff runs (every approach of cliff_avoidance) with a fall (tilt past 45 degrees).")
     row("rough_distance", "cm", None, lambda by: [r["distance_forward_cm"] for r in by["rough"]],
         "Tripod over seeded rough ground (a smooth heightfield, bumps up to 3 cm): forward distance in 30 s.")
     row("rough_falls", "fraction", 0, fell("rough"), "Rough ground runs with a fall (tilt past 45 degrees).")

@@ -126,3 +126,16 @@ def test_the_10cm_rows_are_the_seeds_at_step_max_10cm_or_more():
     by = {r["experiment"]: r for r in E.summarise(res)}
     assert by["step_up_max"]["value"] == round((0 + 6 + 8 + 10) / 4, 3)
     assert by["step_up_10cm"]["value"] == 0.25
+
+
+def test_the_cliff_falls_row_counts_the_cliff_runs_that_fell():
+    """cliff_falls: the fraction of cliff runs (every approach) with a fall, whatever else they did; a run that
+    fell twice counts once, and no other set's falls count."""
+    def run(seed, x, falls, id="cliff"):
+        return dict(id=id, set="tune", seed=seed, x=x, falls=falls, met=True, away=True, touched_below=False,
+                    body_over_cm=-1.0, hips_over_cm=-1.0, legs_over_cm=1.0, whiskers_over_cm=-1.0)
+    res = [run(0, "0", 0), run(0, "20", 2), run(1, "40", 1), run(1, "curve", 0), run(2, "0", 0, id="slope")]
+    by = {r["experiment"]: r for r in E.summarise(res)}
+    assert by["cliff_falls"]["value"] == 0.5 and by["cliff_falls"]["n"] == 4 and by["cliff_falls"]["paper"] == 0
+    # a run that fell is no pass of cliff_avoidance either
+    assert by["cliff_avoidance"]["value"] == 0.5
