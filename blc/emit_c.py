@@ -295,6 +295,8 @@ class Emitter:
         a = self.expr(e.a, cx)
         s, t = e.a.ty, e.ty
         if isinstance(t, BoolT):
+            if e.always is not None:  # BL0904, as for a comparison
+                return f"((void)({a}), {1 if e.always else 0})"
             return f"({a} != 0)"
         if isinstance(s, BoolT):
             s_int = IntT(8, False)

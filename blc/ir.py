@@ -51,6 +51,7 @@ class Select(Expr):
 @dataclass(eq=False)
 class Cast(Expr):
     a: Expr
+    always: bool | None = None  # a conversion to bool the checker found constant (BL0904)
 
 
 @dataclass(eq=False)

@@ -343,7 +343,16 @@ class CodeChecker:
             self.err("BL0206", f"cannot convert `{s}` to `{t}`", e.span)
         if s == t:
             return a
-        return ir.Cast(t, a)
+        node = ir.Cast(t, a)
+        if t == BOOL and is_int(s):
+            # `x as bool` is C's `x != 0`: gcc warns of `(x | 31) != 0` as of the comparison
+            why = tautology(ir.Binary(BOOL, "ne", a, ir.Lit(s, 0)))
+            if why is not None and why[1] is not None:
+                node.always = why[0]
+                self.rep.warning("BL0904", f"this conversion to bool is always "
+                                 f"{'true' if node.always else 'false'}", e.span,
+                                 notes=[why[1]])
+        return node
 
     def x_Field(self, e: A.Field, scope, want):
         if isinstance(e.base, A.Name) and scope.lookup(e.base.name) is None \
