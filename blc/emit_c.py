@@ -950,16 +950,39 @@ class Emitter:
     def instances_of(self, b: ir.Behavior):
         return list(range(b.count)) if b.replicated else [None]
 
+    def init_calls(self, behs: list) -> list[str]:
+        """The init calls of behs' instances, in order: a replicated behavior's in a loop over its
+        instances, one loop for a run of them with the same count (each init writes its own
+        instance's struct alone, so the order among them is free; six calls are about 48 bytes
+        of AVR code, a loop about 20)."""
+        L: list[str] = []
+        run: list = []
+
+        def flush():
+            if run:
+                L.append(f"    {{ unsigned k; for (k = 0; k < {run[0].count}u; k++) {{")
+                L.extend(f"        {self.P}_b_{b.name}_init(&{self.inst_k(b.name)});" for b in run)
+                L.append("    } }")
+                run.clear()
+        for b in behs:
+            if b.replicated and b.count > 1:
+                if run and run[0].count != b.count:
+                    flush()
+                run.append(b)
+                continue
+            flush()
+            for i in self.instances_of(b):
+                L.append(f"    {self.P}_b_{b.name}_init(&{self.inst_ref(b.name, i)});")
+        flush()
+        return L
+
     def mod_init(self, m: ir.Module) -> dict:
         body = []
         for v in m.vars:
             val = self.value(v.ty, v.init)
             body += [f"    s->m_{m.name}.cur.{v.name} = {val};",
                      f"    s->m_{m.name}.prev.{v.name} = {val};"]
-        for bn in m.behaviors:
-            b = self.behs[bn]
-            for i in self.instances_of(b):
-                body.append(f"    {self.P}_b_{bn}_init(&{self.inst_ref(bn, i)});")
+        body += self.init_calls([self.behs[bn] for bn in m.behaviors])
         for node in self.nodes_of_module(m):
             if node.id not in self.plan.one_tick:
                 body.append(f"    s->win[{node.id}] = 0u;")
@@ -999,10 +1022,7 @@ class Emitter:
                   f"    s->mod_on[{k}] = 0;", f"    s->mod_off[{k}] = 0;",
                   f"    {P}_m_{m.name}_init(s);"]
             in_module.update(m.behaviors)
-        for b in p.behaviors:
-            if b.name not in in_module:
-                for i in self.instances_of(b):
-                    L.append(f"    {P}_b_{b.name}_init(&{self.inst_ref(b.name, i)});")
+        L += self.init_calls([b for b in p.behaviors if b.name not in in_module])
         L += ["#ifdef BL_TRACE", "    s->trace = 0;", "    s->trace_user = 0;", "#endif"]
         return L
 

@@ -221,12 +221,9 @@ void legs_init(legs_state *s)
     s->mod_on[0] = 0;
     s->mod_off[0] = 0;
     legs_m_Bal_init(s);
-    legs_b_Leg_init(&s->b_Leg[0]);
-    legs_b_Leg_init(&s->b_Leg[1]);
-    legs_b_Leg_init(&s->b_Leg[2]);
-    legs_b_Leg_init(&s->b_Leg[3]);
-    legs_b_Leg_init(&s->b_Leg[4]);
-    legs_b_Leg_init(&s->b_Leg[5]);
+    { unsigned k; for (k = 0; k < 6u; k++) {
+        legs_b_Leg_init(&s->b_Leg[k]);
+    } }
 #ifdef BL_TRACE
     s->trace = 0;
     s->trace_user = 0;
