@@ -190,7 +190,9 @@ BL_INLINE int32_t bl_modk_i32(int32_t a, uint32_t d, uint32_t m, uint8_t p) {
  *   240 cycles): an i16 divisor of 1 to 16 (the count a sum is averaged over: the legs on the
  *   ground) multiplies by its reciprocal from a table of div_magic's (m, p) for magnitudes up
  *   to 32768 (2^(16-k), 16 for d = 2^k), in one function shared by every division: about 70
- *   cycles. */
+ *   cycles. An i32 division whose dividend and divisor both lie in i16 (a sum of i16 readings
+ *   over a count: walk.bl's LegCheck means) is the i16 division, about 240 cycles (or 70) for
+ *   the 32-bit loop's 580. */
 #ifndef BL_SMALL_DIV
 #if defined(__AVR__)
 #define BL_SMALL_DIV 1
@@ -226,8 +228,14 @@ static int16_t bl_sdiv16_small(int16_t a, uint8_t d) {   /* 1 <= d <= 16 */
     if ((uint16_t)((uint16_t)(b) - 1u) <= 15u) return BL_SMALL_##OP##_(a, b);
 #define BL_SMALL_div_(a, b) bl_sdiv16_small(a, (uint8_t)(b))
 #define BL_SMALL_mod_(a, b) (int16_t)((a) - bl_sdiv16_small(a, (uint8_t)(b)) * (int)(b))
+/* an i32 division whose operands both lie in i16 (b not -1: that came first) is the i16 one, the
+ * same quotient and remainder */
+#define BL_FITS16_(x) ((uint32_t)(x) + 32768u <= 65535u)
+#define BL_NARROW_(OP, N, a, b)                                                              \
+    if (BL_FITS16_(a) && BL_FITS16_(b)) return (int32_t)bl_##OP##_i16((int16_t)(a), (int16_t)(b));
 #else
 #define BL_SMALL_(OP, N, a, b)
+#define BL_NARROW_(OP, N, a, b)
 #endif
 #define BL_NOSMALL_(OP, N, a, b)
 #define BL_SIGNED_DIVS(N, T, UT, BITS, KDIV, SMALL)                                         \
@@ -248,7 +256,7 @@ static int16_t bl_sdiv16_small(int16_t a, uint8_t d) {   /* 1 <= d <= 16 */
 #define BL_NOKDIV_(OP, N, UT, BITS, a, b)
 BL_SIGNED_DIVS(i8, int8_t, uint8_t, 8, BL_KDIV_, BL_NOSMALL_)
 BL_SIGNED_DIVS(i16, int16_t, uint16_t, 16, BL_KDIV_, BL_SMALL_)
-BL_SIGNED_DIVS(i32, int32_t, uint32_t, 32, BL_KDIV_, BL_NOSMALL_)
+BL_SIGNED_DIVS(i32, int32_t, uint32_t, 32, BL_KDIV_, BL_NARROW_)
 BL_SIGNED_DIVS(i64, int64_t, uint64_t, 64, BL_NOKDIV_, BL_NOSMALL_)
 
 /* ---- fixed point: storage S of 8, 16 or 32 bits; products and quotients in 32 or 64 ---- */

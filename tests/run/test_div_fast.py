@@ -1,7 +1,8 @@
 """bl_runtime.h's two faster divisions (a divisor the C compiler knows, the i16 divisor of 1 to
 16 of BL_SMALL_DIV) give what C's division gives, with the language's corners (a / 0 == 0,
 a % 0 == a, the most negative a / -1 wraps): every i16 dividend by every divisor of -20..20 at
-run time, and by constants (3, 7, 100, 800, 32767, 2, 1024, -3; i32: 3, 7, 800, 100000,
+run time, every i32 dividend of a range (and its edges) by divisors in and past i16 at run
+time (BL_SMALL_DIV's i16 path for operands that fit), and by constants (3, 7, 100, 800, 32767, 2, 1024, -3; i32: 3, 7, 800, 100000,
 2^31 - 1, 65536, -7 and edge dividends; i8 by 7 and 127), with each compiler at -O0, -Os and
 -O2, with BL_SMALL_DIV 0 and 1. A wrong magic number in either table fails it (checked: m of
 BL_KM_ less one, and the table's 43691 for d = 3 as 43690)."""
@@ -43,6 +44,24 @@ int main(void) {
         K32(3); K32(7); K32(800); K32(100000); K32(2147483647); K32(65536); K32(-7);
         { int8_t c = (int8_t)a; int8_t r8 = bl_div_i8(c, 7), m8 = bl_mod_i8(c, 7); if (r8 != c / 7 || m8 != c % 7) bad++; }
         { int8_t c = (int8_t)a; int8_t r8 = bl_div_i8(c, 127), m8 = bl_mod_i8(c, 127); if (r8 != c / 127 || m8 != c % 127) bad++; }
+    }
+    {   /* i32 by a divisor known at run time: dividends and divisors in i16 (the narrow path) and
+           either side past it */
+        static const int32_t ds[] = {1, 2, 3, 7, 8, 13, 16, 17, 40, 250, 255, 256, 1000, 32767, 32768,
+                                     -32768, -32769, -2, -3, -16, -17, -250, 65536, 100000,
+                                     INT32_MAX, INT32_MIN, 0, -1};
+        volatile int32_t vx, vy;
+        for (int32_t i = -40000; i <= 40000; i += 7) {
+            int32_t xs[3] = {i, (int32_t)((uint32_t)i * 60001u), i == 0 ? INT32_MIN : (i > 0 ? 32767 - i % 3 : -32768 + i % 3)};
+            for (int j = 0; j < 3; j++) for (unsigned k = 0; k < sizeof ds / sizeof ds[0]; k++) {
+                int32_t x = xs[j], y = ds[k];
+                vx = x; vy = y;
+                int32_t r_ = bl_div_i32(vx, vy), m_ = bl_mod_i32(vx, vy);
+                int64_t er = y == 0 ? 0 : (int64_t)x / y, em = y == 0 ? x : (int64_t)x % y;
+                if (er > INT32_MAX) er -= (int64_t)1 << 32;
+                if (r_ != er || m_ != em) { if (bad < 10) printf("v32 %ld / %ld: %ld %ld\n", (long)x, (long)y, (long)r_, (long)m_); bad++; }
+            }
+        }
     }
     {   int32_t e[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX, INT32_MAX - 1, -2147483000};
         for (int i = 0; i < 8; i++) { int32_t x = e[i];
