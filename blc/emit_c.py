@@ -232,6 +232,10 @@ class Emitter:
         return f"(({self.ctype(e.ty)})~{a})"
 
     def x_Binary(self, e: ir.Binary, cx):
+        if e.op == "band":
+            bt = self.bit_test(e, cx)
+            if bt is not None:
+                return bt
         a, b = self.expr(e.a, cx), self.expr(e.b, cx)
         op = e.op
         if op in ("land", "lor"):
@@ -259,6 +263,37 @@ class Emitter:
                 and isinstance(e.b.value, int) and e.b.value not in (-1, 0, 1):
             return self.div_const(op, t, a, e.b.value)
         return f"bl_{op}_{self.storage_name(t)}({a}, {b})"
+
+    def bit_test(self, e: ir.Binary, cx) -> str | None:
+        """`(x >> c) & 1` of an unsigned x as a test of bit c of x in the byte that holds it, the
+        same 0 or 1 (0 for a count past the width): avr-gcc -Os shifts a 32-bit value one bit at a
+        time in a loop, 126 cycles for a parameter's count of 18 (walk.bl's LegCheck), and folds
+        `x & (1 << c)` back into that shift; the byte `x >> (c & 24)` and its bit `c & 7` of a count
+        the C compiler knows are one bit move. The count is read more than once, so it must be a
+        name or a literal (BL expressions have no side effects); else None."""
+        t = e.ty
+        if not (isinstance(t, IntT) and not t.signed):
+            return None
+        for sh, one in ((e.a, e.b), (e.b, e.a)):
+            if isinstance(one, ir.Lit) and one.value == 1 and isinstance(sh, ir.Binary) \
+                    and sh.op == "shr" and isinstance(sh.b, (ir.Lit, ir.Ref)):
+                break
+        else:
+            return None
+        c = sh.b
+        if isinstance(c, ir.Lit) and not (isinstance(c.value, int) and 0 <= c.value < t.bits):
+            return None
+        x, cc = self.expr(sh.a, cx), self.expr(c, cx)
+        if isinstance(c, ir.Lit):
+            k = c.value
+            byte = f"(uint8_t)({x} >> {k & ~7})" if k >= 8 else f"(uint8_t){x}"
+            test = f"({byte} & {1 << (k & 7)}u) != 0"
+        elif t.bits == 8:
+            test = f"{cc} < 8u && ({x} & (1u << {cc})) != 0"
+        else:  # the byte that holds the bit, then the bit: gcc folds a mask back into the shift
+            test = (f"{cc} < {t.bits}u && ((uint8_t)({x} >> ({cc} & {t.bits - 8}u)) "
+                    f"& (uint8_t)(1u << ({cc} & 7u))) != 0")
+        return f"(({self.ctype(t)})({test}))"
 
     def div_const(self, op: str, t: IntT, a: str, d: int) -> str:
         """a / d or a % d for a constant d other than 0, 1 and -1: no tests for 0 and -1, and
