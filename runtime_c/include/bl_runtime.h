@@ -114,6 +114,13 @@ BL_INLINE float bl_abs_f32(float a) { return a < 0.0f ? -a : a; }
 BL_INLINE double bl_abs_f64(double a) { return a < 0.0 ? -a : a; }
 
 /* ---- division by a constant --------------------------------------------------------- */
+#ifndef BL_SMALL_DIV   /* the AVR's forms of the divisions (see "division by a variable") */
+#if defined(__AVR__)
+#define BL_SMALL_DIV 1
+#else
+#define BL_SMALL_DIV 0
+#endif
+#endif
 /* bl_divk_N(a, d, m, p) is a / d and bl_modk_N(a, d, m, p) is a % d for a constant d >= 2 that
  * T holds, as bl_div_N and bl_mod_N give them (truncated toward zero; the remainder takes the
  * dividend's sign): generated code writes them with m and p from the compiler. A power of two
@@ -132,10 +139,22 @@ BL_INLINE uint16_t bl_udivk_16(uint16_t n, uint16_t d, uint16_t m, uint8_t p) {
     return (d & (d - 1u)) == 0u ? (uint16_t)(n >> p)
                                 : (uint16_t)((uint16_t)(((uint32_t)n * m) >> 16) >> (p - 16u));
 }
+/* the high half of a 32 x 32-bit product: under BL_SMALL_DIV from four 16 x 16 -> 32 ones (on the
+ * AVR a 64-bit product and its shift are libgcc calls and a loop, about 170 cycles) */
+BL_INLINE uint32_t bl_umulhi_32(uint32_t a, uint32_t b) {
+#if BL_SMALL_DIV
+    uint16_t a0 = (uint16_t)a, a1 = (uint16_t)(a >> 16), b0 = (uint16_t)b, b1 = (uint16_t)(b >> 16);
+    uint32_t p01 = (uint32_t)a0 * b1, p10 = (uint32_t)a1 * b0;
+    uint32_t mid = (((uint32_t)a0 * b0) >> 16) + (uint16_t)p01 + (uint16_t)p10;  /* < 3 * 2^16 */
+    return (uint32_t)a1 * b1 + (p01 >> 16) + (p10 >> 16) + (mid >> 16);
+#else
+    return (uint32_t)(((uint64_t)a * b) >> 32);
+#endif
+}
 BL_INLINE uint32_t bl_udivk_32(uint32_t n, uint32_t d, uint32_t m, uint8_t p) {
     if ((d & (d - 1u)) == 0u) return n >> p;
     if (m == 0u) return n / d;
-    return (uint32_t)(((uint64_t)n * m) >> 32) >> (p - 32u);
+    return bl_umulhi_32(n, m) >> (p - 32u);
 }
 BL_INLINE uint8_t bl_divk_u8(uint8_t a, uint8_t d, uint8_t m, uint8_t p) { return bl_udivk_8(a, d, m, p); }
 BL_INLINE uint16_t bl_divk_u16(uint16_t a, uint16_t d, uint16_t m, uint8_t p) {
@@ -193,13 +212,6 @@ BL_INLINE int32_t bl_modk_i32(int32_t a, uint32_t d, uint32_t m, uint8_t p) {
  *   cycles. An i32 division whose dividend and divisor both lie in i16 (a sum of i16 readings
  *   over a count: walk.bl's LegCheck means) is the i16 division, about 240 cycles (or 70) for
  *   the 32-bit loop's 580. */
-#ifndef BL_SMALL_DIV
-#if defined(__AVR__)
-#define BL_SMALL_DIV 1
-#else
-#define BL_SMALL_DIV 0
-#endif
-#endif
 #if defined(__GNUC__) && !defined(__TINYC__)
 #define BL_CLOG2_(d) (64 - __builtin_clzll((unsigned long long)(d) - 1u))
 #define BL_KP_(BITS, d) ((((d) & ((d) - 1)) == 0) ? BL_CLOG2_(d) : (BITS) - 1 + BL_CLOG2_(d))

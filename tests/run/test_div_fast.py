@@ -5,7 +5,9 @@ run time, every i32 dividend of a range (and its edges) by divisors in and past 
 time (BL_SMALL_DIV's i16 path for operands that fit), and by constants (3, 7, 100, 800, 32767, 2, 1024, -3; i32: 3, 7, 800, 100000,
 2^31 - 1, 65536, -7 and edge dividends; i8 by 7 and 127), with each compiler at -O0, -Os and
 -O2, with BL_SMALL_DIV 0 and 1. A wrong magic number in either table fails it (checked: m of
-BL_KM_ less one, and the table's 43691 for d = 3 as 43690)."""
+BL_KM_ less one, and the table's 43691 for d = 3 as 43690), and so does BL_SMALL_DIV's high half of
+a 32-bit product from 16-bit ones (bl_umulhi_32) without its middle carry (checked); an i32
+division by a run-time divisor narrowed to i16 with 32768 taken for an i16 fails it (checked)."""
 import os
 import shutil
 import subprocess
