@@ -736,7 +736,7 @@ class Emitter:
                     forms.append(("s->ticked" if late else f"{ref}.ds_{src.port}",
                                   f"{ref}.d_{src.port}{el}"))
                 else:
-                    sent = "1" if self.plan.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
+                    sent = self.sent_of(src, delayed, R, ref)
                     sent = "s->ticked" if late else sent
                     forms.append((sent, f"{ref}.o_{src.port}{el}"))
             slots.append(self.slots)
@@ -1077,9 +1077,19 @@ class Emitter:
         late = delayed and self.plan.surely_sent_late(src)
         if delayed and (src.name, src.index, src.port) not in self.plan.direct_delayed:
             return "s->ticked" if late else f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
-        sent = "1" if self.plan.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
+        sent = self.sent_of(src, delayed, reader, ref)
         sent = "s->ticked" if late else sent
         return sent, f"{ref}.o_{src.port}{el}"
+
+    def sent_of(self, src: ir.Source, delayed: bool, reader, ref: str) -> str:
+        """C for src's sent flag where reader takes it: 1 where surely sent, its module's
+        mod_active where that stands for it (sends.sent_module), else the flag."""
+        if self.plan.surely_sent(src, delayed, reader):
+            return "1"
+        m = self.plan.sent_module(src, delayed, reader)
+        if m is not None:
+            return f"s->mod_active[{self.mod_index[m]}]"
+        return f"{ref}.s_{src.port}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
         sn = self.storage_name(t)

@@ -50,6 +50,8 @@ def read_form(plan, R: ir.Behavior, src: ir.Source, delayed: bool, grp: bool) ->
         return base + ("copied", late)      # last tick's copy, d_ and ds_ (or `ticked`)
     if late:
         return base + ("ticked",)
+    if plan.sent_module(src, delayed, R) is not None:
+        return base + ("module", plan.sent_module(src, delayed, R))
     return base + (("sure",) if plan.surely_sent(src, delayed, R) else ("flag",))
 
 

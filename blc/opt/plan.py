@@ -56,6 +56,9 @@ class Plan:
     def surely_sent(self, src: ir.Source, delayed: bool, reader) -> bool:
         return sends.surely_sent(self, src, delayed, reader)
 
+    def sent_module(self, src: ir.Source, delayed: bool, reader):
+        return sends.sent_module(self, src, delayed, reader)
+
     def surely_sent_late(self, src: ir.Source) -> bool:
         return sends.surely_sent_late(self, src)
 

@@ -51,3 +51,20 @@ def surely_sent_late(plan, src: ir.Source) -> bool:
     if not plan.optimise or src.kind != "out" or (src.name, src.index, src.port) in plan.prog.out_sinks:
         return False
     return plan.behs[src.name].module is None and (src.name, src.port) in plan.always
+
+
+def sent_module(plan, src: ir.Source, delayed: bool, reader):
+    """The module whose being active is src's sent flag where reader (a behavior; None: steps 3
+    and 4) takes it in the same tick: a same-tick output with no node that its behavior, in a
+    module, sends whenever it runs, read by a reader that surely_sent does not cover. The
+    behavior runs in a tick exactly while its module is active, and that changes only at the
+    end of a tick (step 6), so the flag is `mod_active` of the module and is neither set nor
+    cleared; None otherwise."""
+    if not plan.optimise or src.kind != "out" or delayed or reader is False:
+        return None
+    S = plan.behs[src.name]
+    if S.module is None or (src.name, src.index, src.port) in plan.prog.out_sinks:
+        return None
+    if (src.name, src.port) not in plan.always or surely_sent(plan, src, delayed, reader):
+        return None
+    return S.module

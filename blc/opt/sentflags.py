@@ -7,13 +7,15 @@ from .. import ir
 def flag_read(plan, src: ir.Source, delayed: bool, reader) -> bool:
     """Whether reading src's message where reader runs (a behavior; None: steps 3 and 6) tests
     its sent flag s_: not for a sensor, a copied delayed output (its ds_ copy is tested, and the
-    copy reads s_: see tested), one surely sent, or one whose `ticked` stands for the flag."""
+    copy reads s_: see tested), one surely sent, one whose `ticked` stands for the flag, or one
+    whose module's `mod_active` does (sends.sent_module)."""
     if src.kind != "out":
         return False
     late = delayed and plan.surely_sent_late(src)
     if delayed and (src.name, src.index, src.port) not in plan.direct_delayed:
         return False
-    return not plan.surely_sent(src, delayed, reader) and not late
+    return not plan.surely_sent(src, delayed, reader) and not late \
+        and plan.sent_module(src, delayed, reader) is None
 
 
 def tested(plan) -> frozenset:

@@ -152,7 +152,6 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index, const
     const legs_params *prm = BL_PRM(s);
     (void)s; (void)self; (void)prm; (void)index;
     (void)in;
-    self->s_corr = 0;
     /* always (tests/golden/c_legs.bl:43) */
     {
         int32_t l_s = INT32_C(0);
@@ -164,7 +163,6 @@ static void legs_b_Avg_run(legs_state *s, legs_b_Avg *self, uint8_t index, const
         }
         s->m_Bal.cur.avg = bl_divk_i32(l_s, 6ul, 2863311531u, 34);
         self->o_corr = bl_wrap_i16((unsigned int)bl_divk_i32(s->m_Bal.cur.avg, 10ul, 3435973837u, 35));
-        self->s_corr = 1;
         BL_EVENT(BL_TRACE_SEND, 12u, 0, self->o_corr);
     }
 }
@@ -317,7 +315,6 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
             BL_DELIVERED(12, 1, 0, 0); /* Avg.fb */
             legs_b_Avg_run(s, self, 0, in);
         } else {
-            self->s_corr = 0;
         }
     }
 }
@@ -345,11 +342,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[0] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[0] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[0] != 0u) {
             s->win[0]--;
             BL_EVENT(BL_TRACE_WINDOW, 0, s->win[0], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 0; }
         }
         if (got) s->out.beta.v[0] = val;
@@ -365,11 +362,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[1] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[1] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[1] != 0u) {
             s->win[1]--;
             BL_EVENT(BL_TRACE_WINDOW, 1, s->win[1], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 1; }
         }
         if (got) s->out.beta.v[1] = val;
@@ -385,11 +382,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[2] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[2] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[2] != 0u) {
             s->win[2]--;
             BL_EVENT(BL_TRACE_WINDOW, 2, s->win[2], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 2; }
         }
         if (got) s->out.beta.v[2] = val;
@@ -405,11 +402,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[3] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[3] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[3] != 0u) {
             s->win[3]--;
             BL_EVENT(BL_TRACE_WINDOW, 3, s->win[3], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 3; }
         }
         if (got) s->out.beta.v[3] = val;
@@ -425,11 +422,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[4] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[4] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[4] != 0u) {
             s->win[4]--;
             BL_EVENT(BL_TRACE_WINDOW, 4, s->win[4], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 4; }
         }
         if (got) s->out.beta.v[4] = val;
@@ -445,11 +442,11 @@ void legs_tick(legs_state *s, const legs_sensors *in, legs_actuators *out)
             who = 0;
         }
         /* suppress by Avg.corr (tests/golden/c_legs.bl:57) */
-        if (s->b_Avg.s_corr) s->win[5] = (uint8_t)bl_at_least1(UINT32_C(5));
+        if (s->mod_active[0]) s->win[5] = (uint8_t)bl_at_least1(UINT32_C(5));
         if (s->win[5] != 0u) {
             s->win[5]--;
             BL_EVENT(BL_TRACE_WINDOW, 5, s->win[5], 0);
-            got = (uint8_t)(s->b_Avg.s_corr);
+            got = (uint8_t)(s->mod_active[0]);
             if (got) { val = s->b_Avg.o_corr; who = BL_TRACE_NODE + 5; }
         }
         if (got) s->out.beta.v[5] = val;

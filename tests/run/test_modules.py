@@ -75,3 +75,23 @@ def test_reset_module_starts_again(mod):
     assert got[9:11] == first[0:2]                              # reset on reactivation
     assert got[11:13] == [first[1]] * 2
     assert got[13:17] == first                                  # by wire, reset again
+
+
+def test_module_sent_flag_follows_the_module(build):
+    # module_sent.bl: S (in M) sends o, p, q every tick it runs; R's fresh(o) in the same tick is
+    # M's being active (the C reads mod_active for the flag), fresh(p) over the delayed wire the
+    # tick before's; the interpreter follows every tick
+    from .conftest import PROGRAMS, WithInterpreter
+    c = WithInterpreter(build("module_sent"), str(PROGRAMS / "module_sent.bl"))
+    cmds = {3: 1, 4: 2, 7: 1, 12: 2, 13: 1, 14: 2}
+    on = True
+    seen = []
+    for t in range(20):
+        out = c.tick(c=cmds.get(t, 0), x=t + 10)
+        seen.append((out["a"], out["d"], out["b"]))
+        assert out["a"] == (t + 10 if on else -1), t
+        if cmds.get(t) == 1:
+            on = False
+        elif cmds.get(t) == 2:
+            on = True
+    assert {a for a, _d, _b in seen} >= {-1, 10}
