@@ -51,6 +51,18 @@ FAULTS = (
     ("friction_0_5", dict(friction=0.5)),
     ("latency_100ms", dict(extra_latency_ms=100.0)),
 )
+# Why a fault row's figure falls short of its goal, where that was measured
+FAULT_NOTES = {
+    "payload_1kg": (
+        "Short of 1 by the servos' strength, not the contact thresholds: the robot and 1 kg (2.56 kg) on a tripod "
+        "load each stance leg's beta servo with 8.4 N at the 6.7 cm lever of the height balance's 10 degrees, "
+        "0.56 N m, past the S3003's 0.40 N m stall (model.py). Flat, seeds 0-3 (tools/walk_payload.py): the beta "
+        "servos at their stall on 69-79% of stance ticks (bare 23-31%), the body sunk from 10 to 3.7-5.5 cm, "
+        "speed 3.04 cm/s against 4.98 (0.61). With twice the stall torque (a diagnostic, not the model) 1 kg "
+        "walks 1.37 times the bare robot's speed, 1.32 without LoadScale's scaling (load_max 256); at the model's torque 0.62 without it, "
+        "0.59 with it (seeds 0-1). Standing taller (height_target 0 or -60, seeds 0-1) shortens the lever but "
+        "slows the gait more: 2.71 and 1.09 cm/s."),
+}
 # Issue 12's goal, "any one force sensor stuck or dead, or any one leg frozen": each of the three on
 # each leg in turn (group fault_legs), name -> Faults(**kw) for a leg
 FAULT_KINDS = (
@@ -695,7 +707,8 @@ def summarise(res: list) -> list:
         row(f"fault_{name}_speed_ratio", "ratio", None,
             lambda by, name=name: ratio("fault")({"flat": by["flat"], "fault": [r for r in by["fault"] if r["x"] == name]}),
             f"The speed with {what} / the flat speed of the same seed (issue 12's goal: at least 0.5 for one "
-            f"force sensor stuck or dead or one leg frozen, with 0 falls; about 1 for a payload).")
+            f"force sensor stuck or dead or one leg frozen, with 0 falls; about 1 for a payload).",
+            note=FAULT_NOTES.get(name, ""))
         row(f"fault_{name}_falls", "fraction", 0,
             lambda by, name=name: [float(r["falls"] > 0) for r in by["fault"] if r["x"] == name],
             f"The runs with {what} that fell.")
