@@ -146,12 +146,17 @@ def main(argv=None) -> int:
     for key in ("random", "closed_loop"):
         for w, e, fn in res.get(key, {}).get("profile", []):
             print(f"    {key}: {w:6d} cycles in its longest tick, {e:10d} in all: {fn}")
-    res["cycles_max"] = worst
-    res["cpu_at_tick_hz"] = worst * prog.tick_hz / 16e6
-    print(f"  {100 * res['cpu_at_tick_hz']:.1f}% of the CPU at {prog.tick_hz} Hz at most")
+    measured = "random" in res or "closed_loop" in res
+    res["cycles_max"] = worst if measured else None
+    res["cpu_at_tick_hz"] = worst * prog.tick_hz / 16e6 if measured else None
+
+    def verdict(ok: bool) -> str:
+        return ("ok" if ok else "OVER") if measured else "not measured (no ticks run)"
+    if measured:
+        print(f"  {100 * res['cpu_at_tick_hz']:.1f}% of the CPU at {prog.tick_hz} Hz at most")
     print(f"  targets: flash <= 32768 B {'ok' if size['flash'] <= 32768 else 'OVER'}, "
-          f"tick < 16000 cycles (1 kHz) {'ok' if worst < 16000 else 'OVER'}, "
-          f"with a 20% margin < {BUDGET} {'ok' if worst < BUDGET else 'OVER'}")
+          f"tick < 16000 cycles (1 kHz) {verdict(worst < 16000)}, "
+          f"with a 20% margin < {BUDGET} {verdict(worst < BUDGET)}")
     if a.json:
         for key in ("random", "closed_loop"):
             res.get(key, {}).pop("profile", None)
