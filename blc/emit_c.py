@@ -232,6 +232,10 @@ class Emitter:
         return f"(({self.ctype(e.ty)})~{a})"
 
     def x_Binary(self, e: ir.Binary, cx):
+        if e.op == "band":
+            bt = self.bit_test(e, cx)
+            if bt is not None:
+                return bt
         a, b = self.expr(e.a, cx), self.expr(e.b, cx)
         op = e.op
         if op in ("land", "lor"):
@@ -259,6 +263,37 @@ class Emitter:
                 and isinstance(e.b.value, int) and e.b.value not in (-1, 0, 1):
             return self.div_const(op, t, a, e.b.value)
         return f"bl_{op}_{self.storage_name(t)}({a}, {b})"
+
+    def bit_test(self, e: ir.Binary, cx) -> str | None:
+        """`(x >> c) & 1` of an unsigned x as a test of bit c of x in the byte that holds it, the
+        same 0 or 1 (0 for a count past the width): avr-gcc -Os shifts a 32-bit value one bit at a
+        time in a loop, 126 cycles for a parameter's count of 18 (walk.bl's LegCheck), and folds
+        `x & (1 << c)` back into that shift; the byte `x >> (c & 24)` and its bit `c & 7` of a count
+        the C compiler knows are one bit move. The count is read more than once, so it must be a
+        name or a literal (BL expressions have no side effects); else None."""
+        t = e.ty
+        if not (isinstance(t, IntT) and not t.signed):
+            return None
+        for sh, one in ((e.a, e.b), (e.b, e.a)):
+            if isinstance(one, ir.Lit) and one.value == 1 and isinstance(sh, ir.Binary) \
+                    and sh.op == "shr" and isinstance(sh.b, (ir.Lit, ir.Ref)):
+                break
+        else:
+            return None
+        c = sh.b
+        if isinstance(c, ir.Lit) and not (isinstance(c.value, int) and 0 <= c.value < t.bits):
+            return None
+        x, cc = self.expr(sh.a, cx), self.expr(c, cx)
+        if isinstance(c, ir.Lit):
+            k = c.value
+            byte = f"(uint8_t)({x} >> {k & ~7})" if k >= 8 else f"(uint8_t){x}"
+            test = f"({byte} & {1 << (k & 7)}u) != 0"
+        elif t.bits == 8:
+            test = f"{cc} < 8u && ({x} & (1u << {cc})) != 0"
+        else:  # the byte that holds the bit, then the bit: gcc folds a mask back into the shift
+            test = (f"{cc} < {t.bits}u && ((uint8_t)({x} >> ({cc} & {t.bits - 8}u)) "
+                    f"& (uint8_t)(1u << ({cc} & 7u))) != 0")
+        return f"(({self.ctype(t)})({test}))"
 
     def div_const(self, op: str, t: IntT, a: str, d: int) -> str:
         """a / d or a % d for a constant d other than 0, 1 and -1: no tests for 0 and -1, and
@@ -295,6 +330,8 @@ class Emitter:
         a = self.expr(e.a, cx)
         s, t = e.a.ty, e.ty
         if isinstance(t, BoolT):
+            if e.always is not None:  # BL0904, as for a comparison
+                return f"((void)({a}), {1 if e.always else 0})"
             return f"({a} != 0)"
         if isinstance(s, BoolT):
             s_int = IntT(8, False)
@@ -699,7 +736,7 @@ class Emitter:
                     forms.append(("s->ticked" if late else f"{ref}.ds_{src.port}",
                                   f"{ref}.d_{src.port}{el}"))
                 else:
-                    sent = "1" if self.plan.surely_sent(src, delayed, R) else f"{ref}.s_{src.port}"
+                    sent = self.sent_of(src, delayed, R, ref)
                     sent = "s->ticked" if late else sent
                     forms.append((sent, f"{ref}.o_{src.port}{el}"))
             slots.append(self.slots)
@@ -948,16 +985,39 @@ class Emitter:
     def instances_of(self, b: ir.Behavior):
         return list(range(b.count)) if b.replicated else [None]
 
+    def init_calls(self, behs: list) -> list[str]:
+        """The init calls of behs' instances, in order: a replicated behavior's in a loop over its
+        instances, one loop for a run of them with the same count (each init writes its own
+        instance's struct alone, so the order among them is free; six calls are about 48 bytes
+        of AVR code, a loop about 20)."""
+        L: list[str] = []
+        run: list = []
+
+        def flush():
+            if run:
+                L.append(f"    {{ unsigned k; for (k = 0; k < {run[0].count}u; k++) {{")
+                L.extend(f"        {self.P}_b_{b.name}_init(&{self.inst_k(b.name)});" for b in run)
+                L.append("    } }")
+                run.clear()
+        for b in behs:
+            if b.replicated and b.count > 1:
+                if run and run[0].count != b.count:
+                    flush()
+                run.append(b)
+                continue
+            flush()
+            for i in self.instances_of(b):
+                L.append(f"    {self.P}_b_{b.name}_init(&{self.inst_ref(b.name, i)});")
+        flush()
+        return L
+
     def mod_init(self, m: ir.Module) -> dict:
         body = []
         for v in m.vars:
             val = self.value(v.ty, v.init)
             body += [f"    s->m_{m.name}.cur.{v.name} = {val};",
                      f"    s->m_{m.name}.prev.{v.name} = {val};"]
-        for bn in m.behaviors:
-            b = self.behs[bn]
-            for i in self.instances_of(b):
-                body.append(f"    {self.P}_b_{bn}_init(&{self.inst_ref(bn, i)});")
+        body += self.init_calls([self.behs[bn] for bn in m.behaviors])
         for node in self.nodes_of_module(m):
             if node.id not in self.plan.one_tick:
                 body.append(f"    s->win[{node.id}] = 0u;")
@@ -997,10 +1057,7 @@ class Emitter:
                   f"    s->mod_on[{k}] = 0;", f"    s->mod_off[{k}] = 0;",
                   f"    {P}_m_{m.name}_init(s);"]
             in_module.update(m.behaviors)
-        for b in p.behaviors:
-            if b.name not in in_module:
-                for i in self.instances_of(b):
-                    L.append(f"    {P}_b_{b.name}_init(&{self.inst_ref(b.name, i)});")
+        L += self.init_calls([b for b in p.behaviors if b.name not in in_module])
         L += ["#ifdef BL_TRACE", "    s->trace = 0;", "    s->trace_user = 0;", "#endif"]
         return L
 
@@ -1020,9 +1077,19 @@ class Emitter:
         late = delayed and self.plan.surely_sent_late(src)
         if delayed and (src.name, src.index, src.port) not in self.plan.direct_delayed:
             return "s->ticked" if late else f"{ref}.ds_{src.port}", f"{ref}.d_{src.port}{el}"
-        sent = "1" if self.plan.surely_sent(src, delayed, reader) else f"{ref}.s_{src.port}"
+        sent = self.sent_of(src, delayed, reader, ref)
         sent = "s->ticked" if late else sent
         return sent, f"{ref}.o_{src.port}{el}"
+
+    def sent_of(self, src: ir.Source, delayed: bool, reader, ref: str) -> str:
+        """C for src's sent flag where reader takes it: 1 where surely sent, its module's
+        mod_active where that stands for it (sends.sent_module), else the flag."""
+        if self.plan.surely_sent(src, delayed, reader):
+            return "1"
+        m = self.plan.sent_module(src, delayed, reader)
+        if m is not None:
+            return f"s->mod_active[{self.mod_index[m]}]"
+        return f"{ref}.s_{src.port}"
 
     def combine(self, mode: str, t: Type, a: str, b: str) -> str:
         sn = self.storage_name(t)
