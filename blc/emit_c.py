@@ -507,9 +507,21 @@ class Emitter:
             out.extend(self.stmt(s, ind, cx))
         return out
 
+    def hoist_field(self, bn: str, k: int) -> str:
+        return f"h_{bn}_{k}"
+
+    def hoisted_let(self, s) -> str | None:
+        """The state field that holds let s's value, computed by its behavior's first instance."""
+        if not hasattr(self, "_hoisted_ids"):
+            self._hoisted_ids = {id(x): self.hoist_field(bn, k) for bn, (_f, lets) in
+                                 self.plan.hoisted.items() for k, x in enumerate(lets)}
+        return self._hoisted_ids.get(id(s))
+
     def stmt(self, s, ind, cx) -> list[str]:
         if isinstance(s, ir.Let):
-            line = f"{ind}{self.ctype(s.ty)} l_{s.name} = {self.expr(s.value, cx)};"
+            h = self.hoisted_let(s)
+            value = f"s->{h}" if h is not None else self.expr(s.value, cx)
+            line = f"{ind}{self.ctype(s.ty)} l_{s.name} = {value};"
             return [line] if s.read else [line, f"{ind}(void)l_{s.name};"]  # BL0903
         if isinstance(s, ir.Assign):
             return self.assign(s, ind, cx)
@@ -605,6 +617,8 @@ class Emitter:
             state += [f"{P}_sensors in_prev;", "uint8_t in_prev_ok;"]
         for m in p.modules:
             state.append(f"{P}_m_{m.name} m_{m.name};")
+        for bn, (_first, lets) in sorted(self.plan.hoisted.items()):
+            state += [f"{self.ctype(x.ty)} {self.hoist_field(bn, k)};" for k, x in enumerate(lets)]
         groups = []
         for n, names in self.plan.groups.items():
             groups.append({"c": f"{P}_g{n}", "n": n, "members": [f"{P}_b_{x} {x};" for x in names]})
@@ -800,6 +814,12 @@ class Emitter:
         # nothing sent yet this tick
         for x in b.outputs:
             body += self.s_write(b.name, x.name, f"    self->s_{x.name} = 0;")
+        if b.name in self.plan.hoisted:  # the lets every instance computes alike (hoist.py)
+            first, lets = self.plan.hoisted[b.name]
+            body.append(f"    if (index == {first}u) {{")
+            body += [f"        s->{self.hoist_field(b.name, k)} = {self.expr(x.value, {'beh': b})};"
+                     for k, x in enumerate(lets)]
+            body.append("    }")
         for r in b.rules:
             body.append(f"    /* {self.rule_title(r)} ({self.where(r.span)}) */")
             if r.kind == "machine":
@@ -1058,6 +1078,8 @@ class Emitter:
                   f"    {P}_m_{m.name}_init(s);"]
             in_module.update(m.behaviors)
         L += self.init_calls([b for b in p.behaviors if b.name not in in_module])
+        for bn, (_first, lets) in sorted(self.plan.hoisted.items()):  # computed before read
+            L += [f"    s->{self.hoist_field(bn, k)} = {self.zero(x.ty)};" for k, x in enumerate(lets)]
         L += ["#ifdef BL_TRACE", "    s->trace = 0;", "    s->trace_user = 0;", "#endif"]
         return L
 

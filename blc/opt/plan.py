@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 from .. import ir
-from . import (actuators, arrivals, delayed, direct, functions, groups, sends, sentflags, shared,
-               unroll, widths)
+from . import (actuators, arrivals, delayed, direct, functions, groups, hoist, sends, sentflags,
+               shared, unroll, widths)
 
 
 def _inst(bn: str, i) -> str:
@@ -47,6 +47,8 @@ class Plan:
         self.direct_inputs, self.o_init = direct.direct_inputs(self)
         # shared.py
         self.shared_inputs = shared.shared_inputs(self)
+        # hoist.py
+        self.hoisted = hoist.hoisted(self)
         # sentflags.py
         self.sent_tested = sentflags.tested(self)
         # actuators.py
@@ -102,6 +104,8 @@ class Plan:
                 [f"{bn}.{pt}: {bn}[{k}]" for (bn, pt), k in sorted(self.shared_inputs.items())])
         section("sent flags some code tests, the others unwritten (sentflags.py)",
                 [f"{bn}.{pt}" for bn, pt in sorted(self.sent_tested)] if self.optimise else ["(all written)"])
+        section("lets the same in every instance, computed by the first (hoist.py)",
+                [f"{bn}[{v[0]}].{s.name}" for bn, v in sorted(self.hoisted.items()) for s in v[1]])
         section("actuators written straight to *out (actuators.py)",
                 [_inst(n, i) for n, i in sorted(self.direct_actuators, key=lambda k: (k[0], -1 if k[1] is None else k[1]))])
         section("functions reachable (functions.py)", sorted(self.reachable))
