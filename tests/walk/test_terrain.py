@@ -111,10 +111,10 @@ def test_on_30_degree_slopes_the_robot_takes_the_slow_gait_and_does_not_fall(wal
     centre of mass sits downhill of the feet and the uphill legs carry little load: over the paper's link
     the tripod fell on 15 of 16 runs at +-30 degrees (seeds 0-7), the slow gait (4.3) on 2, the slow gait
     with steps half as long on 1 of 32 (seeds 0-15). Past 25 degrees of ground slope SlopeGait takes the
-    slow gait and halves the steps: up 30 degrees seed 6 fell in the tripod and in the slow gait with whole
-    steps, down 30 seed 1 in the tripod; here they walk, a leg or so stepping at a time. On a 10 degree
+    slow gait and halves the steps: down 30 degrees seed 0 fell in the tripod and in the slow gait with
+    whole steps, up 30 seed 5 in the tripod; here they walk, a leg or so stepping at a time. On a 10 degree
     slope the tripod stays."""
-    for a, seed in ((30.0, 6), (-30.0, 1)):
+    for a, seed in ((-30.0, 0), (30.0, 5)):
         r = Run(walk, Scenario("slope", {"a": a}, seed=seed, noise=1.0, link="paper")).run(20.0)
         tilt = np.degrees(np.arccos(np.clip(metrics.up_z(r["quat"]), -1, 1)))
         assert tilt.max() < metrics.FALL_TILT_DEG, (a, seed, tilt.max())
