@@ -252,6 +252,13 @@ class Emitter:
             if isinstance(e.a, ir.Lit) and isinstance(e.b, ir.Lit):  # clang: `2 ^ 1` reads as pow
                 from .check.consteval import binary
                 return self.value(t, binary(op, t, e.a.value, e.b.value))
+            if op == "bxor" and isinstance(t, IntT) and not t.signed and t.bits < 32:
+                # x ^ all-ones is the complement, and gcc folds it to ~x: a promoted complement
+                # of an unsigned value compared with one draws -Wsign-compare (as x_Unary's `~`)
+                mask = (1 << t.bits) - 1
+                for lit, other in ((e.b, a), (e.a, b)):
+                    if self.bitwise_const(lit) == mask:
+                        return f"bl_sub_{t.name}({mask}u, {other})"
             c = {"band": "&", "bor": "|", "bxor": "^"}[op]
             return f"(({self.ctype(t)})({a} {c} {b}))"
         if isinstance(t, FixedT):
@@ -263,6 +270,18 @@ class Emitter:
                 and isinstance(e.b.value, int) and e.b.value not in (-1, 0, 1):
             return self.div_const(op, t, a, e.b.value)
         return f"bl_{op}_{self.storage_name(t)}({a}, {b})"
+
+    def bitwise_const(self, e):
+        """The value of a literal, or of &, | and ^ over literals (which x_Binary writes as their
+        value), else None."""
+        if isinstance(e, ir.Lit):
+            return e.value if isinstance(e.value, int) and not isinstance(e.value, bool) else None
+        if isinstance(e, ir.Binary) and e.op in ("band", "bor", "bxor") \
+                and isinstance(e.a, ir.Lit) and isinstance(e.b, ir.Lit):
+            from .check.consteval import binary
+            v = binary(e.op, e.ty, e.a.value, e.b.value)
+            return v if isinstance(v, int) and not isinstance(v, bool) else None
+        return None
 
     def bit_test(self, e: ir.Binary, cx) -> str | None:
         """`(x >> c) & 1` of an unsigned x as a test of bit c of x in the byte that holds it, the

@@ -1,7 +1,8 @@
 """Programs make fuzz found whose C was not warning-free (tests/fuzz/open/: gcc -Wtype-limits
 against an enum-literal cast and selects on a constant condition, clang -Wxor-used-as-pow on a
 literal `2 ^ 1`; `--2.0` for the negation of a negative float literal; avr-gcc 5's
--Wstrict-overflow against the runtime's sat_sub(x, x) on an i16, int being 16 bits there): they
+-Wstrict-overflow against the runtime's sat_sub(x, x) on an i16, int being 16 bits there; gcc
+-Wsign-compare against `x ^ 255u` of a u8 compared, which gcc folds to a promoted `~x`): they
 compile clean on gcc and clang, and on avr-gcc -Os for the ATmega2560, with -Werror."""
 import glob
 import os
