@@ -243,6 +243,12 @@ class Emitter:
         if op in ("eq", "ne", "lt", "le", "gt", "ge"):
             if e.always is not None:  # BL0904: the value, not a comparison C compilers warn of
                 return f"((void)({a}), (void)({b}), {1 if e.always else 0})"
+            if a == b and (op in ("lt", "gt") or not isinstance(getattr(e.a, "ty", None), FloatT)):
+                # the same read on both sides (two inputs the plan reads from one place: two
+                # delayed wires from one output): its value, not a self-comparison gcc warns of
+                # (-Wtautological-compare). BL expressions are pure; a float equals itself
+                # unless NaN, so only < and > are known there.
+                return f"((void)({a}), {1 if op in ('eq', 'le', 'ge') else 0})"
             c = {"eq": "==", "ne": "!=", "lt": "<", "le": "<=", "gt": ">", "ge": ">="}[op]
             return f"({a} {c} {b})"
         t = e.ty
