@@ -229,6 +229,11 @@ class Emitter:
             # not ~a (nor a ^ 0xFF, which gcc folds to it): a promoted complement of an
             # unsigned value compared with one draws gcc's -Wsign-compare
             return f"bl_sub_{e.ty.name}({(1 << e.ty.bits) - 1}u, {a})"
+        if isinstance(e.a, ir.Cast) and isinstance(e.a.a.ty, BoolT):
+            # ~ of a bool widened: all-ones less it, the same value (gcc -Wbool-operation
+            # against `~(int32_t)(uint8_t)(b ? 1 : 0)`, make fuzz seed 618611272)
+            ct = self.ctype(e.ty)
+            return f"(({ct})(({ct})~({ct})0 - {a}))"
         return f"(({self.ctype(e.ty)})~{a})"
 
     def x_Binary(self, e: ir.Binary, cx):

@@ -748,6 +748,16 @@ def _cconst(e: ir.Expr):
         if e.op == "bor" and st.wrap(-1) in (x, y):
             return st.wrap(-1)
         return None
+    if isinstance(e, ir.Binary) and e.op in ("div", "mod") and isinstance(e.ty, IntT):
+        # a division by a constant the emitter writes as C's `/` or `%` (div_const: 64 bits, or
+        # a divisor past the type's range), of two constants: gcc folds it (make fuzz, seed
+        # 618611433: `7 == (INT64_MAX / 7 | x)`, -Wtautological-compare)
+        x, y = _cconst(e.a), _cconst(e.b)
+        if isinstance(x, int) and isinstance(y, int) and not isinstance(x, bool) \
+                and not isinstance(y, bool) and y not in (-1, 0, 1) \
+                and (e.ty.bits == 64 or abs(y) > e.ty.hi):
+            return consteval.binary(e.op, e.ty, x, y)
+        return None
     if isinstance(e, ir.Select):
         c = _cconst(e.c)
         if c is not None:
