@@ -58,37 +58,59 @@ def test_standing_the_feet_stay_on_the_floor(walk):
         assert feet.all(axis=1).mean() >= 0.9, (seed, feet.mean(axis=0))
 
 
-def test_standing_a_leg_over_a_hole_reads_its_own_weight_as_unloaded():
+def test_standing_a_leg_over_a_hole_reads_its_own_weight_as_unloaded(walk):
     """3.1's Land needs the foot unloaded: a hanging leg holds up its own weight and its force sensor reads
     it negative (about -48 counts, with the channel's offset); by the magnitude of the reading it was
     loaded, and a foot over a hole (no command, the paper's link) came down only as far as the stance dips
     of a leg that read unloaded now and then took it: the hole's floor carried it on 70% (LF over 8 cm,
     seed 1) and 61% (RF over 4 cm, seed 3) of the last 2 s. Standing, a reading below -contact_off for
-    contact_hang ticks is a hanging leg: 100% on both (sim_harness.eval's own hole measure). Since Land
-    backs off a continuous dip's overshoot (the next test) RF over 4 cm gets down either way, and the
-    cases are LF over 8 cm, seed 1 (without the hanging-leg test, --param contact_hang=101: 64%; with
-    it 86%) and RF over 8 cm, seed 3 (74%; 94%)."""
-    from sim_harness import eval as ev
-    for leg, d, seed in ((0, 0.08, 1), (3, 0.08, 3)):
-        job = dict(id="hole", kind="hole", terrain="hole", leg=leg, x=(leg, d), tp=dict(d=d, leg=leg, size=0.12),
-                   cmd=(0, 0, 0), T=6.0, set="tune", seed=seed)
-        r = ev.hole(job)
-        assert r["floor_fraction"] >= 0.8 and not r["fallen"], (leg, d, seed, r)
+    contact_hang ticks is a hanging leg: 100% on both. Since Land backs off a continuous dip's overshoot
+    and the beta gestures move every foot alike, those holes' floors are reached with or without the rule
+    (LF, LR, RF, RR over 4 cm and LF, RF over 6 cm, seeds 0-3: the same floor fractions with
+    contact_hang 101), so the rule is checked by itself: standing on flat ground with LF's reading held at
+    -45 (a hanging leg's), LF is read unloaded after 0.87 s; without the rule (contact_hang 101) never."""
+    from sim_harness.faults import Faults
+    for params in ({}, {"contact_hang": 101}):
+        sc = Scenario("flat", seed=0, noise=1.0, link="paper", commands=(0, 0, 0),
+                      faults=Faults.parse("stuck-force=LF=-45"))
+        g = Run(walk, sc, params=params).run(3.0)["on_ground"][:, 0]
+        if params:
+            assert g.all()                              # by the magnitude alone: loaded throughout
+        else:
+            assert not g[150:].any()                    # read unloaded within 1.5 s, and it stays so
 
 
 def test_standing_a_leg_that_found_a_hole_s_floor_backs_off_its_overshoot():
     """3.1's Land, standing (no command) over the paper's link: a leg over a hole dips on down without
     waiting once past land_dip_depth, and hears its touchdown a link's latency (up to land_hear_ticks) late.
     What it went down in that time was below its foot: pressed there, it took most of the robot's weight
-    and lifted the others (sim_harness.eval's hole measure, the other five feet loaded: RF over 4 cm,
-    seed 0, 32%; RM over 2 cm, seed 2, 10% of the last 2 s). At touchdown it goes back up by what it went
-    down in that latency: 100% on both."""
+    and lifted the others (sim_harness.eval's hole measure, the other five feet loaded, with the gestures
+    scaled to the feet's rise (next test): LR over 4 cm, seed 2, 7%; RM over 2 cm, seed 2, 11% of the last
+    2 s). At touchdown it goes back up by what it went down in that latency: 100% on both. (Before the
+    gestures were scaled: RF over 4 cm, seed 0, 32% -> 100%; RM over 2 cm, seed 2, 10% -> 100%.)"""
     from sim_harness import eval as ev
-    for leg, d, seed in ((3, 0.04, 0), (4, 0.02, 2)):
+    for leg, d, seed in ((2, 0.04, 2), (4, 0.02, 2)):
         job = dict(id="hole", kind="hole", terrain="hole", leg=leg, x=(leg, d), tp=dict(d=d, leg=leg, size=0.12),
                    cmd=(0, 0, 0), T=6.0, set="tune", seed=seed)
         r = ev.hole(job)
         assert r["ok"] and r["support_fraction"] >= 0.9, (leg, d, seed, r)
+
+
+def test_standing_the_beta_gestures_move_every_foot_alike():
+    """3.2's beta balances correct along gestures that move every leg alike, and a leg's foot rises
+    50 cos b + 100 sin b mm per radian of its beta b: 13 at -20 degrees, reaching down, 103 at 40. In counts
+    alike, the gestures that lowered the body onto a leg reaching into a hole, or onto a leg set on a block,
+    lifted the raised neighbours off the ground while they still read loaded (sim_harness.eval's strict
+    measure, standing over the paper's link: RF on a 4 cm block, seed 0, all six feet loaded on 23% of the
+    last 2 s; LR over a 4 cm hole, seed 0, the other five on 30%). Scaled to the same rise of every foot:
+    100% on both."""
+    from sim_harness import eval as ev
+    r = ev.placed(dict(id="single_leg_obstacle", kind="placed", leg=3, x=(3, 0.04), tp=dict(h=0.04, leg=3), T=5.0,
+                       set="tune", seed=0))
+    assert r["ok"], r
+    r = ev.hole(dict(id="hole", kind="hole", terrain="hole", leg=2, x=(2, 0.04), tp=dict(d=0.04, leg=2, size=0.12),
+                     cmd=(0, 0, 0), T=6.0, set="tune", seed=0))
+    assert r["ok"], r
 
 
 def test_down_a_20_degree_slope_the_body_is_pitched_towards_level_and_does_not_fall(walk):
