@@ -1287,7 +1287,8 @@ class Emitter:
                 L += [f"        if ({idx_slot(inst)} == {first}u) {{ /* every instance's "
                       f"{self.label(sink.text())} */"] + mine + ["        }", "#ifdef BL_TRACE",
                       f"        else {{ {ct} tv_ = {self.fixed_ref(b.name, first)}.i_{x.name};"] + \
-                    trace + ["        }", "#endif"]
+                    trace + ["            (void)tv_; /* a struct's value is not traced */",
+                             "        }", "#endif"]
                 continue
             if not sink.inbound and not sink.nodes:
                 if fresh:
