@@ -78,7 +78,6 @@ def div_magic(d: int, nmax: int, mbits: int) -> tuple[int, int] | None:
     return None
 
 
-
 def bits_zero(t: Type, v) -> bool:
     """Whether value v of type t is stored as all-zero bytes (false, 0, +0.0; an enum or a fixed-point
     value by its integer; not -0.0)."""
@@ -91,6 +90,7 @@ def bits_zero(t: Type, v) -> bool:
     if isinstance(t, BoolT):
         return not v
     return isinstance(v, int) and v == 0
+
 
 class Emitter:
     """Prints one program's C: every name, order and line, from the IR and its plan; what may
@@ -266,9 +266,10 @@ class Emitter:
             if op == "bxor" and isinstance(t, IntT) and not t.signed and t.bits < 32:
                 # x ^ all-ones is the complement, and gcc folds it to ~x: a promoted complement
                 # of an unsigned value compared with one draws -Wsign-compare (as x_Unary's `~`)
+                from .check.code import _cconst  # what the C compiler folds to a constant
                 mask = (1 << t.bits) - 1
                 for lit, other in ((e.b, a), (e.a, b)):
-                    if self.bitwise_const(lit) == mask:
+                    if _cconst(lit) == mask:
                         return f"bl_sub_{t.name}({mask}u, {other})"
             c = {"band": "&", "bor": "|", "bxor": "^"}[op]
             return f"(({self.ctype(t)})({a} {c} {b}))"
@@ -281,18 +282,6 @@ class Emitter:
                 and isinstance(e.b.value, int) and e.b.value not in (-1, 0, 1):
             return self.div_const(op, t, a, e.b.value)
         return f"bl_{op}_{self.storage_name(t)}({a}, {b})"
-
-    def bitwise_const(self, e):
-        """The value of a literal, or of &, | and ^ over literals (which x_Binary writes as their
-        value), else None."""
-        if isinstance(e, ir.Lit):
-            return e.value if isinstance(e.value, int) and not isinstance(e.value, bool) else None
-        if isinstance(e, ir.Binary) and e.op in ("band", "bor", "bxor") \
-                and isinstance(e.a, ir.Lit) and isinstance(e.b, ir.Lit):
-            from .check.consteval import binary
-            v = binary(e.op, e.ty, e.a.value, e.b.value)
-            return v if isinstance(v, int) and not isinstance(v, bool) else None
-        return None
 
     def bit_test(self, e: ir.Binary, cx) -> str | None:
         """`(x >> c) & 1` of an unsigned x as a test of bit c of x in the byte that holds it, the
@@ -1324,10 +1313,10 @@ class Emitter:
             else:
                 L.append(f"        if ({cond}) {{")
                 L += ["    " + x for x in body]
-                if b.outputs:
-                    L.append("        } else {")
-                    for x in b.outputs:
-                        L += self.s_write(b.name, x.name, f"            self->s_{x.name} = 0;")
+                clears = [y for x in b.outputs
+                          for y in self.s_write(b.name, x.name, f"            self->s_{x.name} = 0;")]
+                if clears:  # none where every flag is the module's mod_active or unwritten
+                    L += ["        } else {"] + clears
                 L.append("        }")
             L.append("    }")
         return L

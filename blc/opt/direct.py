@@ -50,8 +50,9 @@ def read_form(plan, R: ir.Behavior, src: ir.Source, delayed: bool, grp: bool) ->
         return base + ("copied", late)      # last tick's copy, d_ and ds_ (or `ticked`)
     if late:
         return base + ("ticked",)
-    if plan.sent_module(src, delayed, R) is not None:
-        return base + ("module", plan.sent_module(src, delayed, R))
+    m = plan.sent_module(src, delayed, R)
+    if m is not None:
+        return base + ("module", m)
     return base + (("sure",) if plan.surely_sent(src, delayed, R) else ("flag",))
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from .. import ir
+from .shared import first_instance, schedule_positions
 
 
 def _same_everywhere(e: ir.Expr, shared: set) -> bool:
@@ -57,17 +58,15 @@ def hoisted(plan) -> dict:
     if not plan.optimise:
         return out
     by_beh: dict = {}
-    for (bn, port), first in plan.shared_inputs.items():
-        by_beh.setdefault(bn, (first, set()))[1].add(port)
+    for bn, port in plan.shared_inputs:
+        by_beh.setdefault(bn, set()).add(port)
     p = plan.prog
-    pos: dict = {}
-    for k, x in enumerate(p.schedule):
-        pos.setdefault((x.behavior, x.index), k)
+    pos = schedule_positions(p)
     for b in p.behaviors:
         if not b.replicated or b.count < 2:
             continue
-        first = min(range(b.count), key=lambda i: pos.get((b.name, i), 1 << 30))
-        shared = by_beh.get(b.name, (first, set()))[1]
+        first = first_instance(pos, b.name, b.count)
+        shared = by_beh.get(b.name, set())
         lets = [s for r in b.rules if r.kind == "always" for s in r.body
                 if isinstance(s, ir.Let) and _costly(s.value) and _same_everywhere(s.value, shared)]
         if lets:

@@ -2,6 +2,20 @@
 from __future__ import annotations
 
 
+def schedule_positions(prog) -> dict:
+    """(behavior, instance index) -> the position of its first step in the schedule."""
+    pos: dict = {}
+    for k, x in enumerate(prog.schedule):
+        pos.setdefault((x.behavior, x.index), k)
+    return pos
+
+
+def first_instance(pos: dict, name: str, count: int) -> int:
+    """The instance of a replicated behavior that runs first in a tick (pos: schedule_positions;
+    an instance not scheduled counts as last)."""
+    return min(range(count), key=lambda i: pos.get((name, i), 1 << 30))
+
+
 def shared_inputs(plan) -> dict:
     """(behavior, input) -> the instance whose copy of the input every instance reads: the
     input of a replicated behavior whose instances all have the same wires (the same sources,
@@ -15,9 +29,7 @@ def shared_inputs(plan) -> dict:
         return out
     p = plan.prog
     direct = plan.direct_inputs
-    pos: dict = {}
-    for k, x in enumerate(p.schedule):
-        pos.setdefault((x.behavior, x.index), k)
+    pos = schedule_positions(p)
     for R in p.behaviors:
         if not R.replicated or R.count < 2:
             continue
@@ -25,7 +37,7 @@ def shared_inputs(plan) -> dict:
         if len(at) != R.count:
             continue
         lo, hi = min(at), max(at)
-        first = min(range(R.count), key=lambda i: pos[(R.name, i)])
+        first = first_instance(pos, R.name, R.count)
         for x in R.inputs:
             if (R.name, x.name) in direct:
                 continue

@@ -314,7 +314,6 @@ static BL_NOINLINE void legs_step1_Avg(legs_state *s, const legs_sensors *in)
         if (s->mod_active[0]) {
             BL_DELIVERED(12, 1, 0, 0); /* Avg.fb */
             legs_b_Avg_run(s, self, 0, in);
-        } else {
         }
     }
 }
